@@ -1,0 +1,121 @@
+//! `jetsph bench`: throughput of the full right-hand side (both neighbour passes, every
+//! term) on a periodic box of fluid (a Taylor-Green vortex) at several particle counts, with
+//! the time split between neighbour search, sums and integration.
+
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+
+use crate::scene;
+use crate::sph::Solver;
+
+/// Options of `jetsph bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Fluid particle counts to measure (each rounded to a square lattice).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![10_000usize, 100_000, 1_000_000])]
+    pub sizes: Vec<usize>,
+    /// Steps timed at each size (after two warm-up steps).
+    #[arg(long, default_value_t = 10)]
+    pub steps: u64,
+    /// Smoothing length over particle spacing.
+    #[arg(long, default_value_t = 1.33)]
+    pub h_over_dx: f64,
+    /// Time integrator (symplectic or rk4).
+    #[arg(long, default_value = "symplectic")]
+    pub integrator: String,
+}
+
+/// One measured size.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchRow {
+    pub particles: usize,
+    pub particle_updates_per_s: f64,
+    pub ns_per_particle_update: f64,
+    pub neighbours_fraction: f64,
+    pub sums_fraction: f64,
+    pub integrate_fraction: f64,
+    pub mean_neighbours: f64,
+}
+
+/// Measures one size.
+pub fn measure(n: usize, steps: u64, h_over_dx: f64, integrator: &str) -> Result<BenchRow> {
+    let side = (n as f64).sqrt().round().max(8.0) as usize;
+    let dx = 1.0 / side as f64;
+    let set = [
+        format!("resolution.dx={dx:?}"),
+        format!("resolution.h_over_dx={h_over_dx:?}"),
+        format!("time.integrator={integrator}"),
+    ];
+    let loaded = scene::load("taylor-green", &set).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut solver = Solver::new(&loaded.scene);
+    for _ in 0..2 {
+        solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    let w0 = solver.work();
+    let start = Instant::now();
+    for _ in 0..steps {
+        solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let w = solver.work();
+    let updates = (w.particle_updates - w0.particle_updates) as f64;
+    if updates == 0.0 {
+        bail!("no particle updates measured");
+    }
+    let split = [
+        w.time_neighbours - w0.time_neighbours,
+        w.time_sums - w0.time_sums,
+        w.time_integrate - w0.time_integrate,
+    ];
+    let total: f64 = split.iter().sum::<f64>().max(1e-12);
+    let h = solver.h();
+    let mean_neighbours = std::f64::consts::PI * (2.0 * h / dx).powi(2) - 1.0;
+    Ok(BenchRow {
+        particles: solver.totals().n_fluid,
+        particle_updates_per_s: updates / wall,
+        ns_per_particle_update: wall / updates * 1e9,
+        neighbours_fraction: split[0] / total,
+        sums_fraction: split[1] / total,
+        integrate_fraction: split[2] / total,
+        mean_neighbours,
+    })
+}
+
+/// Peak resident memory of this process (bytes), where the OS reports it.
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Runs the benchmark and prints a table.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    println!(
+        "threads: {}, h/dx = {}, integrator = {}, {} steps a size",
+        rayon::current_num_threads(),
+        args.h_over_dx,
+        args.integrator,
+        args.steps
+    );
+    println!(
+        "{:>10} {:>14} {:>10} {:>8} {:>8} {:>8} {:>10} {:>12}",
+        "particles", "updates/s", "ns/update", "neigh%", "sums%", "integ%", "neighbours", "peak RSS MB"
+    );
+    for &n in &args.sizes {
+        let r = measure(n, args.steps, args.h_over_dx, &args.integrator)?;
+        println!(
+            "{:>10} {:>14.4e} {:>10.1} {:>8.1} {:>8.1} {:>8.1} {:>10.1} {:>12.0}",
+            r.particles,
+            r.particle_updates_per_s,
+            r.ns_per_particle_update,
+            100.0 * r.neighbours_fraction,
+            100.0 * r.sums_fraction,
+            100.0 * r.integrate_fraction,
+            r.mean_neighbours,
+            peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1e6)
+        );
+    }
+    Ok(())
+}

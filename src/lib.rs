@@ -1,0 +1,11 @@
+//! jetsph: plane jets into water bodies with weakly compressible delta-SPH.
+//!
+//! Data flows one way: a [`scene::Scene`] (TOML) builds a [`sph::Solver`], whose
+//! [`sph::Snapshot`]s feed the [`output`] writers and the diagnostics.
+
+pub mod bench;
+pub mod diagnostics;
+pub mod headless;
+pub mod output;
+pub mod scene;
+pub mod sph;

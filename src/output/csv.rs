@@ -1,0 +1,103 @@
+//! CSV tables: snapshot files (one row per particle) and `series.csv` rows, plus a reader
+//! for snapshot files so tests and diagnostics can load what a run wrote.
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+
+use super::{INDEX_HEADER, SNAPSHOT_HEADER, SeriesRow, write_f64};
+use crate::sph::snapshot::{Kind, Snapshot};
+
+/// Writes the header and one row per particle of `s` (lengths already checked).
+pub(super) fn write_snapshot<W: Write>(w: &mut W, s: &Snapshot) -> io::Result<()> {
+    writeln!(w, "{SNAPSHOT_HEADER}")?;
+    for i in 0..s.id.len() {
+        write!(w, "{},{}", s.id[i], s.kind[i].name())?;
+        for col in [&s.x, &s.y, &s.u, &s.v, &s.p, &s.rho, &s.tracer] {
+            w.write_all(b",")?;
+            write_f64(w, col[i])?;
+        }
+        w.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+/// Writes one line of `series.csv`, fields in [`super::SERIES_HEADER`] order.
+pub(super) fn write_series_row<W: Write>(w: &mut W, r: &SeriesRow) -> io::Result<()> {
+    write_f64(w, r.t)?;
+    w.write_all(b",")?;
+    write_f64(w, r.dt)?;
+    write!(w, ",{},{}", r.steps, r.n_fluid)?;
+    for x in
+        [r.kinetic_energy, r.mass_in, r.mass_out, r.max_abs_density_error, r.mass_total, r.c0, r.max_speed]
+    {
+        w.write_all(b",")?;
+        write_f64(w, x)?;
+    }
+    w.write_all(b"\n")
+}
+
+/// Reads a snapshot CSV written by [`super::OutputDir::write_snapshot`].
+///
+/// The CSV holds no time or step: `t` is looked up in the `index.csv` beside the file
+/// (0 if absent or not listed there) and `step` is 0. Errors name the file and line
+/// (wrong header, wrong field count, unparsable number, unknown kind).
+pub fn read_snapshot_csv(path: &Path) -> Result<Snapshot> {
+    let text = fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("");
+    if header != SNAPSHOT_HEADER {
+        bail!("{}: header is {header:?}, expected {SNAPSHOT_HEADER:?}", path.display());
+    }
+    let mut s = Snapshot { t: index_time(path).unwrap_or(0.0), ..Snapshot::default() };
+    for (i, line) in lines.enumerate() {
+        if line.is_empty() {
+            continue;
+        }
+        parse_row(line, &mut s).with_context(|| format!("{}: line {}", path.display(), i + 2))?;
+    }
+    Ok(s)
+}
+
+/// Parses one particle row onto the arrays of `s`.
+fn parse_row(line: &str, s: &mut Snapshot) -> Result<()> {
+    let f: Vec<&str> = line.split(',').collect();
+    if f.len() != 9 {
+        bail!("{} fields, expected 9", f.len());
+    }
+    let id = f[0].parse::<u64>().map_err(|e| anyhow!("id {:?}: {e}", f[0]))?;
+    let kind = parse_kind(f[1]).ok_or_else(|| anyhow!("unknown kind {:?}", f[1]))?;
+    let mut v = [0.0; 7];
+    for (k, slot) in v.iter_mut().enumerate() {
+        let field = f[k + 2];
+        *slot = field.parse::<f64>().map_err(|e| anyhow!("column {}: {field:?}: {e}", k + 3))?;
+    }
+    s.id.push(id);
+    s.kind.push(kind);
+    s.x.push(v[0]);
+    s.y.push(v[1]);
+    s.u.push(v[2]);
+    s.v.push(v[3]);
+    s.p.push(v[4]);
+    s.rho.push(v[5]);
+    s.tracer.push(v[6]);
+    Ok(())
+}
+
+/// The [`Kind`] whose [`Kind::name`] is `name`.
+fn parse_kind(name: &str) -> Option<Kind> {
+    [Kind::Fluid, Kind::Wall, Kind::Inflow, Kind::Outflow].into_iter().find(|k| k.name() == name)
+}
+
+/// The time listed for `path`'s file name in the `index.csv` of its folder, if any.
+fn index_time(path: &Path) -> Option<f64> {
+    let name = path.file_name()?.to_str()?;
+    let text = fs::read_to_string(path.with_file_name("index.csv")).ok()?;
+    let mut lines = text.lines();
+    if lines.next()? != INDEX_HEADER {
+        return None;
+    }
+    lines.filter_map(|l| l.split_once(',')).find(|(file, _)| *file == name).and_then(|(_, t)| t.parse().ok())
+}

@@ -1,0 +1,253 @@
+//! Output files of a run: particle snapshots (CSV for scripts, VTK PolyData for ParaView),
+//! a time series of global quantities, and a JSON summary.
+//!
+//! Layout of an output folder `DIR` (see [`OutputDir`]):
+//! - `DIR/series.csv`: one [`SeriesRow`] per line, flushed after each row, so a run killed
+//!   midway keeps the rows written so far.
+//! - `DIR/summary.json`: the [`Summary`], pretty JSON.
+//! - `DIR/snapshots/NNNNNN.csv` and `DIR/snapshots/NNNNNN.vtp`: one [`Snapshot`] each,
+//!   numbered from `000000` in writing order.
+//! - `DIR/snapshots/index.csv` (`file,t`) and `DIR/snapshots/snapshots.pvd` (a ParaView
+//!   collection that opens the whole series with its times), both complete after every
+//!   snapshot.
+//!
+//! Floats in CSV files are written in Rust's shortest round-trip form, so parsing them gives
+//! back the same bits; non-finite values appear as `NaN`, `inf`, `-inf` (which Rust, Python
+//! and NumPy parse).
+
+mod csv;
+mod summary;
+mod vtk;
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+
+use crate::sph::snapshot::Snapshot;
+
+pub use csv::read_snapshot_csv;
+pub use summary::Summary;
+
+/// Header line of `series.csv`, in the field order of [`SeriesRow`].
+pub const SERIES_HEADER: &str = "t,dt,steps,n_fluid,kinetic_energy,mass_in,mass_out,\
+                                 max_abs_density_error,mass_total,c0,max_speed";
+
+/// Header line of every snapshot CSV file.
+pub const SNAPSHOT_HEADER: &str = "id,kind,x,y,u,v,p,rho,tracer";
+
+/// Header line of `snapshots/index.csv`.
+pub const INDEX_HEADER: &str = "file,t";
+
+/// Global quantities at one instant: one line of `series.csv`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SeriesRow {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Current time step (s).
+    pub dt: f64,
+    /// Steps taken so far.
+    pub steps: u64,
+    /// Number of fluid particles.
+    pub n_fluid: usize,
+    /// Kinetic energy of the fluid (J per metre of depth in 2D).
+    pub kinetic_energy: f64,
+    /// Mass that entered through inflows so far (kg/m).
+    pub mass_in: f64,
+    /// Mass that left through outflows so far (kg/m).
+    pub mass_out: f64,
+    /// max |rho - rho0| / rho0 over fluid particles (the weak-compressibility check).
+    pub max_abs_density_error: f64,
+    /// Total fluid mass now (kg/m).
+    pub mass_total: f64,
+    /// Numerical speed of sound (m/s).
+    pub c0: f64,
+    /// Largest fluid particle speed (m/s).
+    pub max_speed: f64,
+}
+
+/// An output folder being written by a run. Creating it makes the folders; each method
+/// writes one kind of file and leaves it complete (flushed) on return.
+///
+/// Files of an earlier run in the same folder are overwritten as the new run reaches them;
+/// `index.csv` and `snapshots.pvd` are reset at creation, so they only list this run's
+/// snapshots even if older numbered files remain.
+#[derive(Debug)]
+pub struct OutputDir {
+    dir: PathBuf,
+    /// `None` when snapshots are off.
+    snapshots: Option<SnapshotSeries>,
+    /// Opened (truncated, header written) by the first [`OutputDir::write_series_row`].
+    series: Option<BufWriter<File>>,
+}
+
+/// State of the snapshot series: the folder, the open index file and what the .pvd lists.
+#[derive(Debug)]
+struct SnapshotSeries {
+    dir: PathBuf,
+    index: BufWriter<File>,
+    /// (vtp file name, t) of every snapshot written, for the .pvd collection.
+    entries: Vec<(String, f64)>,
+}
+
+impl OutputDir {
+    /// Creates `dir` (and parents) and, if `write_snapshots`, `dir/snapshots` with an empty
+    /// `index.csv` and `snapshots.pvd`.
+    pub fn create(dir: &Path, write_snapshots: bool) -> Result<Self> {
+        fs::create_dir_all(dir).with_context(|| format!("creating output folder {}", dir.display()))?;
+        let snapshots = if write_snapshots {
+            let sdir = dir.join("snapshots");
+            fs::create_dir_all(&sdir)
+                .with_context(|| format!("creating snapshot folder {}", sdir.display()))?;
+            let index_path = sdir.join("index.csv");
+            let mut index = File::create(&index_path)
+                .map(BufWriter::new)
+                .with_context(|| format!("creating {}", index_path.display()))?;
+            writeln!(index, "{INDEX_HEADER}")
+                .and_then(|()| index.flush())
+                .with_context(|| format!("writing {}", index_path.display()))?;
+            let series = SnapshotSeries { dir: sdir, index, entries: Vec::new() };
+            series.write_pvd()?;
+            Some(series)
+        } else {
+            None
+        };
+        Ok(Self { dir: dir.to_path_buf(), snapshots, series: None })
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Whether [`OutputDir::write_snapshot`] writes anything.
+    pub fn snapshots_enabled(&self) -> bool {
+        self.snapshots.is_some()
+    }
+
+    /// Number of snapshots written so far (the number the next one gets).
+    pub fn snapshot_count(&self) -> usize {
+        self.snapshots.as_ref().map_or(0, |s| s.entries.len())
+    }
+
+    /// Writes `snapshots/NNNNNN.csv` and `snapshots/NNNNNN.vtp` for `s`, then appends it to
+    /// `index.csv` and rewrites `snapshots.pvd`. A no-op when snapshots are off.
+    /// Fails (writing nothing) if the arrays of `s` differ in length.
+    pub fn write_snapshot(&mut self, s: &Snapshot) -> Result<()> {
+        let Some(series) = self.snapshots.as_mut() else {
+            return Ok(());
+        };
+        check_lengths(s)?;
+        let stem = format!("{:06}", series.entries.len());
+        let csv_name = format!("{stem}.csv");
+        let vtp_name = format!("{stem}.vtp");
+
+        write_file(&series.dir.join(&csv_name), |w| csv::write_snapshot(w, s))?;
+        write_file(&series.dir.join(&vtp_name), |w| vtk::write_vtp(w, s))?;
+
+        let index_path = series.dir.join("index.csv");
+        (|| {
+            write!(series.index, "{csv_name},")?;
+            write_f64(&mut series.index, s.t)?;
+            writeln!(series.index)?;
+            series.index.flush()
+        })()
+        .with_context(|| format!("writing {}", index_path.display()))?;
+
+        series.entries.push((vtp_name, s.t));
+        series.write_pvd()
+    }
+
+    /// Appends `r` to `series.csv`, creating it (with its header) on the first call, and
+    /// flushes.
+    pub fn write_series_row(&mut self, r: &SeriesRow) -> Result<()> {
+        let path = self.dir.join("series.csv");
+        if self.series.is_none() {
+            let mut w = OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(true)
+                .open(&path)
+                .map(BufWriter::new)
+                .with_context(|| format!("creating {}", path.display()))?;
+            writeln!(w, "{SERIES_HEADER}").with_context(|| format!("writing {}", path.display()))?;
+            self.series = Some(w);
+        }
+        let w = self.series.as_mut().expect("opened above");
+        csv::write_series_row(w, r)
+            .and_then(|()| w.flush())
+            .with_context(|| format!("writing {}", path.display()))
+    }
+
+    /// Writes `summary.json` (pretty JSON; non-finite floats become `null`). The file is
+    /// written aside and renamed, so a reader never sees half of it.
+    pub fn write_summary(&self, s: &Summary) -> Result<()> {
+        let path = self.dir.join("summary.json");
+        write_file_atomic(&path, |w| {
+            serde_json::to_writer_pretty(&mut *w, s).map_err(io::Error::other)?;
+            writeln!(w)
+        })
+    }
+}
+
+impl SnapshotSeries {
+    /// Rewrites `snapshots.pvd` (aside, then renamed) listing every snapshot so far.
+    fn write_pvd(&self) -> Result<()> {
+        write_file_atomic(&self.dir.join("snapshots.pvd"), |w| vtk::write_pvd(w, &self.entries))
+    }
+}
+
+/// Errors unless every per-particle array of `s` has `s.id.len()` entries.
+fn check_lengths(s: &Snapshot) -> Result<()> {
+    let n = s.id.len();
+    let lens = [
+        ("kind", s.kind.len()),
+        ("x", s.x.len()),
+        ("y", s.y.len()),
+        ("u", s.u.len()),
+        ("v", s.v.len()),
+        ("p", s.p.len()),
+        ("rho", s.rho.len()),
+        ("tracer", s.tracer.len()),
+    ];
+    for (name, len) in lens {
+        if len != n {
+            bail!("snapshot at step {}: {name} has {len} entries, id has {n}", s.step);
+        }
+    }
+    Ok(())
+}
+
+/// Creates `path`, fills it through a 1 MiB buffer and flushes, with the path in any error.
+fn write_file(path: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> Result<()> {
+    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = BufWriter::with_capacity(1 << 20, file);
+    fill(&mut w).and_then(|()| w.flush()).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Like [`write_file`] but writes `path.tmp` and renames it over `path`, so `path` is
+/// always either the old or the new complete file.
+fn write_file_atomic(path: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    write_file(&tmp, fill)?;
+    fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes `x` in shortest round-trip form: plain decimal for moderate magnitudes, `{:e}`
+/// (e.g. `1.5e-7`) for very small or large ones so no value needs hundreds of digits.
+/// Non-finite values are written as `NaN`, `inf`, `-inf`.
+pub(crate) fn write_f64<W: Write + ?Sized>(w: &mut W, x: f64) -> io::Result<()> {
+    let a = x.abs();
+    if a == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
+        write!(w, "{x}")
+    } else {
+        write!(w, "{x:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests;

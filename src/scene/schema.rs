@@ -1,0 +1,266 @@
+//! The scene file's schema: what a `cases/*.toml` file may contain.
+//!
+//! Every struct rejects unknown fields, so a typo in a scene file or a `--set` key is an error
+//! that names the field, never a silently ignored setting. Optional fields carry their defaults
+//! here, next to their documentation.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scene: geometry, fluid, numerical scheme, run length and outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name, used in outputs (`summary.json`'s `case`).
+    pub name: String,
+    /// One line saying what the scene shows (printed by `--list-cases`).
+    pub description: String,
+    pub domain: Domain,
+    pub fluid: Fluid,
+    #[serde(default)]
+    pub physics: Physics,
+    pub resolution: Resolution,
+    pub time: Time,
+    #[serde(default)]
+    pub output: Output,
+    /// Initial velocity/pressure field of the fluid.
+    #[serde(default)]
+    pub init: Init,
+}
+
+/// The rectangular computational domain and what each of its four sides is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// `[x_min, x_max]` in metres: the fluid side of the left and right boundaries.
+    pub x: [f64; 2],
+    /// `[y_min, y_max]` in metres: the fluid side of the bottom and top boundaries.
+    pub y: [f64; 2],
+    pub left: Side,
+    pub right: Side,
+    pub bottom: Side,
+    pub top: Side,
+    /// Dummy-particle layers of each wall; default: enough to cover the kernel support 2h.
+    #[serde(default)]
+    pub wall_layers: Option<usize>,
+}
+
+/// What bounds the domain on one side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// A solid wall of dummy particles; the fluid sticks to it (u = 0 at the wall).
+    NoSlip,
+    /// A solid wall of dummy particles; the fluid slides along it (no shear stress).
+    FreeSlip,
+    /// Periodic: leaving through this side re-enters through the opposite one.
+    Periodic,
+    /// Nothing: open air above a free surface. A particle crossing it has escaped.
+    None,
+}
+
+impl Side {
+    pub fn is_wall(self) -> bool {
+        matches!(self, Side::NoSlip | Side::FreeSlip)
+    }
+}
+
+/// The fluid: its properties and where it is at t = 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// Reference density rho0 (kg/m^3).
+    #[serde(default = "default_rho0")]
+    pub rho0: f64,
+    /// Physical kinematic viscosity nu (m^2/s); replaces `alpha` through alpha = 8 nu / (h c0).
+    #[serde(default)]
+    pub nu: Option<f64>,
+    /// Artificial viscosity coefficient alpha (dimensionless), used when `nu` is absent.
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Body force per unit mass (m/s^2): gravity, or the pressure gradient driving a channel.
+    #[serde(default)]
+    pub gravity: [f64; 2],
+    /// Rectangles filled with fluid particles at t = 0, on the lattice of spacing dx.
+    pub blocks: Vec<Block>,
+}
+
+/// An axis-aligned rectangle of fluid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    /// `[x_min, x_max]` in metres.
+    pub x: [f64; 2],
+    /// `[y_min, y_max]` in metres.
+    pub y: [f64; 2],
+}
+
+/// Switches of the numerical model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// The fluid has a free surface (the top of its blocks): the sound speed rule then includes
+    /// sqrt(g H) and the initial pressure is hydrostatic.
+    #[serde(default)]
+    pub free_surface: bool,
+    /// Density diffusion: "antuono" (renormalised, keeps hydrostatics), "molteni", or "none".
+    #[serde(default)]
+    pub density_diffusion: DensityDiffusion,
+    /// delta, the density-diffusion coefficient (0.1 in the delta-SPH literature).
+    #[serde(default = "default_delta")]
+    pub delta: f64,
+    /// Marrone's tensile-instability switch: where p_a < 0 use p_b - p_a.
+    #[serde(default = "default_true")]
+    pub tensile_switch: bool,
+    /// Largest velocity the flow is expected to reach (m/s), for the sound speed rule.
+    #[serde(default)]
+    pub u_ref: f64,
+    /// Particle shifting (Sun et al. 2017's delta+-SPH): nudges particles towards a uniform
+    /// distribution once a step, which keeps the lattice from degrading where the flow
+    /// stretches it (the saddle points of a Taylor-Green vortex). Applied only to particles with
+    /// full kernel support, so it is meant for scenes without a free surface.
+    #[serde(default)]
+    pub shifting: bool,
+    /// The Mach factor of the sound speed rule c0 = factor * max(u_ref, sqrt(g H)).
+    #[serde(default = "default_mach_factor")]
+    pub mach_factor: f64,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            free_surface: false,
+            density_diffusion: DensityDiffusion::default(),
+            delta: default_delta(),
+            tensile_switch: true,
+            shifting: false,
+            u_ref: 0.0,
+            mach_factor: default_mach_factor(),
+        }
+    }
+}
+
+/// The density-diffusion term of the continuity equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityDiffusion {
+    /// psi_ab = 2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba (Antuono et al. 2010).
+    #[default]
+    Antuono,
+    /// psi_ab = 2 (rho_b - rho_a) (Molteni & Colagrossi 2009): erodes hydrostatic gradients.
+    Molteni,
+    /// No density diffusion (plain WCSPH).
+    None,
+}
+
+/// Particle spacing and kernel size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Initial particle spacing dx (m).
+    pub dx: f64,
+    /// Smoothing length over particle spacing, h/dx; the Wendland C2 support is 2h.
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+}
+
+/// Run length and time stepping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Simulated time to run (s).
+    pub t_end: f64,
+    /// The explicit scheme.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// Courant number of the acoustic limit dt <= cfl h / (c0 + max|v|); default per integrator.
+    #[serde(default)]
+    pub cfl: Option<f64>,
+}
+
+/// Explicit time integrators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Two-stage symplectic predictor-corrector (2 right-hand sides a step).
+    #[default]
+    Symplectic,
+    /// Classical 4-stage Runge-Kutta (4 right-hand sides a step, larger stable step).
+    Rk4,
+}
+
+impl Integrator {
+    /// Right-hand-side evaluations per step.
+    pub fn stages(self) -> usize {
+        match self {
+            Integrator::Symplectic => 2,
+            Integrator::Rk4 => 4,
+        }
+    }
+    /// Default Courant number.
+    pub fn default_cfl(self) -> f64 {
+        match self {
+            Integrator::Symplectic => 0.25,
+            Integrator::Rk4 => 1.0,
+        }
+    }
+}
+
+/// What is written and how often.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Interval (simulated s) between snapshots and rows of series.csv; 0: t_end / 20.
+    #[serde(default)]
+    pub every: f64,
+    /// Write particle snapshots (CSV + VTP); series.csv and summary.json are always written.
+    #[serde(default = "default_true")]
+    pub snapshots: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output { every: 0.0, snapshots: true }
+    }
+}
+
+/// The initial flow field.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Init {
+    #[serde(default)]
+    pub flow: InitFlow,
+    /// Velocity amplitude of the initial field (m/s), where the field has one.
+    #[serde(default)]
+    pub u0: f64,
+}
+
+/// Named initial fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitFlow {
+    /// Fluid at rest (hydrostatic pressure under a free surface).
+    #[default]
+    Rest,
+    /// Taylor-Green vortex on the domain: u = u0 sin(kx) cos(ky), v = -u0 cos(kx) sin(ky),
+    /// k = 2 pi / L, p = rho0 u0^2 / 4 (cos 2kx + cos 2ky).
+    TaylorGreen,
+}
+
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_alpha() -> f64 {
+    0.02
+}
+fn default_delta() -> f64 {
+    0.1
+}
+fn default_true() -> bool {
+    true
+}
+fn default_mach_factor() -> f64 {
+    10.0
+}
+fn default_h_over_dx() -> f64 {
+    1.33
+}

@@ -1,0 +1,265 @@
+//! Tests of loading, overrides, error messages and validation.
+
+use super::*;
+
+fn set(case: &str, sets: &[&str]) -> Result<Loaded, SceneError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    load(case, &sets)
+}
+
+/// The error, checked to display on one line and to start with its origin.
+fn err(r: Result<Loaded, SceneError>) -> SceneError {
+    let e = r.expect_err("expected an error");
+    let shown = e.to_string();
+    assert!(!shown.contains('\n') && !shown.contains('\r'), "multi-line error: {shown:?}");
+    assert!(shown.starts_with(&e.origin), "{shown}");
+    if !e.field.is_empty() {
+        assert!(shown.contains(&format!(": {}: ", e.field)), "{shown}");
+    }
+    e
+}
+
+const MINIMAL: &str = r#"
+name = "mini"
+description = "integers for floats"
+[domain]
+x = [0, 1]
+y = [0, 1]
+left = "no-slip"
+right = "no-slip"
+bottom = "no-slip"
+top = "none"
+[fluid]
+gravity = [0, -10]
+blocks = [{ x = [0, 1], y = [0, 0.5] }]
+[physics]
+free_surface = true
+[resolution]
+dx = 0.05
+[time]
+t_end = 1
+"#;
+
+#[test]
+fn every_builtin_parses_and_validates() {
+    assert!(BUILTIN.iter().any(|(n, _)| *n == DEFAULT_CASE));
+    for (name, text) in BUILTIN {
+        let l = load(name, &[]).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(l.scene.name, *name);
+        assert_eq!(l.origin, format!("built-in scene {name}"));
+        assert_eq!(l.toml, *text);
+        validate(&l.scene).unwrap();
+    }
+    let list = builtin_list();
+    assert_eq!(list.len(), BUILTIN.len());
+    for (name, description) in &list {
+        assert!(!description.is_empty(), "{name} has no description");
+    }
+    assert_eq!(list[0].0, BUILTIN[0].0);
+}
+
+#[test]
+fn integers_deserialise_into_floats() {
+    let l = parse(MINIMAL, "mini.toml", &[]).unwrap();
+    assert_eq!(l.scene.domain.x, [0.0, 1.0]);
+    assert_eq!(l.scene.time.t_end, 1.0);
+    assert_eq!(l.scene.fluid.rho0, 1000.0);
+    assert_eq!(l.scene.resolution.h_over_dx, 1.33);
+}
+
+#[test]
+fn overrides_set_nested_and_new_keys() {
+    let l = set(
+        "dam-break",
+        &[
+            "resolution.dx=0.01",
+            "fluid.gravity=[0,-9.5]",
+            "time.integrator=rk4",
+            "time.t_end=1",
+            "time.cfl=1",
+            "domain.left=free-slip",
+            "domain.wall_layers=4",
+            "fluid.blocks=[{x=[0,0.3],y=[0,0.5]}]",
+            "fluid.blocks[0].y=[0,0.4]",
+            "init.u0=0",
+            "output.snapshots=false",
+        ],
+    )
+    .unwrap();
+    let s = &l.scene;
+    assert_eq!(s.resolution.dx, 0.01);
+    assert_eq!(s.fluid.gravity, [0.0, -9.5]);
+    assert_eq!(s.time.integrator, Integrator::Rk4);
+    assert_eq!(s.time.t_end, 1.0);
+    assert_eq!(s.time.cfl, Some(1.0));
+    assert_eq!(s.domain.left, Side::FreeSlip);
+    assert_eq!(s.domain.wall_layers, Some(4));
+    assert_eq!(s.fluid.blocks, vec![Block { x: [0.0, 0.3], y: [0.0, 0.4] }]);
+    assert!(!s.output.snapshots);
+    // The final text carries the overrides and parses back to the same scene.
+    assert_eq!(parse(&l.toml, "again", &[]).unwrap().scene, *s);
+
+    // A section absent from the file is created.
+    let l = set("hydrostatic", &["init.flow=taylor-green", "init.u0=0.5"]).unwrap();
+    assert_eq!(l.scene.init.flow, InitFlow::TaylorGreen);
+    assert_eq!(l.scene.init.u0, 0.5);
+    let l = set("poiseuille", &["physics.density_diffusion=molteni"]).unwrap();
+    assert_eq!(l.scene.physics.density_diffusion, DensityDiffusion::Molteni);
+    let l = parse(MINIMAL, "mini.toml", &["output.every=0.5".into()]).unwrap();
+    assert_eq!(l.scene.output.every, 0.5);
+}
+
+#[test]
+fn bad_override_syntax() {
+    let e = err(set("dam-break", &["resolution.dx"]));
+    assert!(e.message.contains("--set resolution.dx") && e.message.contains("'='"), "{e}");
+    let e = err(set("dam-break", &["fluid..x=1"]));
+    assert!(e.message.contains("bad key"), "{e}");
+    let e = err(set("dam-break", &["fluid.gravity=[0,"]));
+    assert!(e.message.contains("not a valid TOML value"), "{e}");
+    let e = err(set("dam-break", &["fluid.gravity.x=1"]));
+    assert!(e.message.contains("not a table"), "{e}");
+    let e = err(set("dam-break", &["fluid.blocks[3].x=[0,1]"]));
+    assert!(e.message.contains("has 1 entries"), "{e}");
+}
+
+#[test]
+fn unknown_fields_name_their_path() {
+    let text = BUILTIN[0].1.replace("[time]", "[time]\nt_stop = 3");
+    let e = err(parse(&text, "tank.toml", &[]));
+    assert_eq!(e.origin, "tank.toml");
+    assert!(e.field.starts_with("time"), "{e}");
+    assert!(e.message.contains("t_stop") && e.message.contains("t_end"), "{e}");
+
+    let e = err(set("dam-break", &["time.t_stop=3"]));
+    assert!(e.field.starts_with("time"), "{e}");
+    assert!(e.message.contains("t_stop") && e.message.contains("--set time.t_stop=3"), "{e}");
+
+    let e = err(set("dam-break", &["fluid.blocks[0].z=[0,1]"]));
+    assert!(e.field.starts_with("fluid.blocks[0]"), "{e}");
+    let e = err(set("dam-break", &["colour=1"]));
+    assert!(e.message.contains("colour"), "{e}");
+}
+
+#[test]
+fn wrong_types_and_variants() {
+    let e = err(set("dam-break", &["time.integrator=rk5"]));
+    assert_eq!(e.field, "time.integrator");
+    assert!(e.message.contains("symplectic") && e.message.contains("rk4"), "{e}");
+    let e = err(set("dam-break", &["domain.top=open"]));
+    assert_eq!(e.field, "domain.top");
+    for v in ["no-slip", "free-slip", "periodic", "none"] {
+        assert!(e.message.contains(v), "{e}");
+    }
+    let e = err(set("dam-break", &["resolution.dx=fine"]));
+    assert_eq!(e.field, "resolution.dx");
+    assert!(e.message.contains("--set resolution.dx=fine"), "{e}");
+    let e = err(set("dam-break", &["domain.wall_layers=2.5"]));
+    assert_eq!(e.field, "domain.wall_layers");
+    let e = err(set("dam-break", &["fluid.gravity=[0,1,2]"]));
+    assert_eq!(e.field, "fluid.gravity");
+    let e = err(parse(&MINIMAL.replace("dx = 0.05", ""), "mini.toml", &[]));
+    assert!(e.message.contains("dx"), "{e}");
+}
+
+#[test]
+fn malformed_toml_gives_line_and_column() {
+    let text = "name = \"x\"\n[domain]\nx = [0.0, 1.0\ny = 2\n";
+    let e = err(parse(text, "broken.toml", &[]));
+    assert!(e.field.is_empty());
+    assert!(e.to_string().starts_with("broken.toml: line "), "{e}");
+    assert!(e.message.contains(", column "), "{e}");
+    let e = err(parse("name = = 1\n", "b.toml", &[]));
+    assert!(e.message.starts_with("line 1, column 8: "), "{e}");
+}
+
+#[test]
+fn files_and_unknown_names() {
+    let dir = std::env::temp_dir().join(format!("jetsph-scene-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mini.toml");
+    std::fs::write(&path, MINIMAL).unwrap();
+    let p = path.to_str().unwrap();
+    let l = load(p, &[]).unwrap();
+    assert_eq!(l.origin, p);
+    assert_eq!(l.scene.name, "mini");
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    let e = err(load(p, &[]));
+    assert!(e.message.contains("cannot read") && e.message.contains("os error"), "{e}");
+    let e = err(load("missing.toml", &[]));
+    assert_eq!(e.origin, "missing.toml");
+    let e = err(load("dambreak", &[]));
+    for (name, _) in BUILTIN {
+        assert!(e.message.contains(name), "{e}");
+    }
+}
+
+#[test]
+fn validation_errors() {
+    let field = |case: &str, sets: &[&str]| {
+        let e = err(set(case, sets));
+        (e.field.clone(), e.message.clone())
+    };
+    let (f, m) = field("dam-break", &["resolution.dx=-0.01"]);
+    assert_eq!(f, "resolution.dx");
+    assert!(m.contains("must be > 0 (got -0.01)") && m.contains("--set"), "{m}");
+
+    let (f, m) = field("dam-break", &["domain.wall_layers=1"]);
+    assert_eq!(f, "domain.wall_layers");
+    assert!(m.contains("need >= 3 layers"), "{m}");
+    assert!(set("dam-break", &["domain.wall_layers=3"]).is_ok());
+
+    let (f, m) = field("dam-break", &["fluid.blocks=[{x=[0,1.5],y=[0,0.5]}]"]);
+    assert_eq!(f, "fluid.blocks[0]");
+    assert!(m.contains("inside the domain"), "{m}");
+    let (f, m) = field("dam-break", &["fluid.blocks=[{x=[0,0.25],y=[0,0.5]},{x=[0.2,0.5],y=[0,0.1]}]"]);
+    assert_eq!(f, "fluid.blocks[1]");
+    assert!(m.contains("overlaps fluid.blocks[0]"), "{m}");
+    assert!(set("dam-break", &["fluid.blocks=[{x=[0,0.25],y=[0,0.5]},{x=[0.25,0.5],y=[0,0.1]}]"]).is_ok());
+    let (f, _) = field("dam-break", &["fluid.blocks=[]"]);
+    assert_eq!(f, "fluid.blocks");
+    let (f, _) = field("dam-break", &["fluid.blocks[0].x=[0.3,0.2]"]);
+    assert_eq!(f, "fluid.blocks[0]");
+
+    let (f, m) = field("taylor-green", &["domain.right=no-slip"]);
+    assert_eq!(f, "domain.right");
+    assert!(m.contains("pairs"), "{m}");
+    let (f, _) = field("taylor-green", &["domain.bottom=free-slip"]);
+    assert_eq!(f, "domain.bottom");
+    let (f, m) = field("taylor-green", &["domain.x=[0,1.005]"]);
+    assert_eq!(f, "domain.x");
+    assert!(m.contains("100.5000 dx"), "{m}");
+    let (f, m) = field("taylor-green", &["domain.x=[0,0.05]", "fluid.blocks[0].x=[0,0.05]"]);
+    assert_eq!(f, "domain.x");
+    assert!(m.contains("3 kernel supports"), "{m}");
+
+    let (f, _) = field("dam-break", &["domain.top=no-slip"]);
+    assert_eq!(f, "domain.top");
+    let (f, m) = field("dam-break", &["physics.free_surface=false"]);
+    assert_eq!(f, "physics.u_ref");
+    assert!(m.contains("c0 = mach_factor * max(u_ref, sqrt(g H))"), "{m}");
+    let (f, m) = field("dam-break", &["resolution.dx=0.0001"]);
+    assert_eq!(f, "resolution.dx");
+    assert!(m.contains("particles"), "{m}");
+
+    for (key, value) in [
+        ("name", "\"\""),
+        ("resolution.h_over_dx", "0.5"),
+        ("domain.x", "[1,0]"),
+        ("fluid.rho0", "0"),
+        ("fluid.nu", "-1e-6"),
+        ("fluid.alpha", "-0.1"),
+        ("fluid.gravity", "[nan,0]"),
+        ("physics.delta", "2"),
+        ("physics.mach_factor", "0.5"),
+        ("physics.u_ref", "-1"),
+        ("time.t_end", "0"),
+        ("time.cfl", "4"),
+        ("output.every", "-1"),
+        ("init.u0", "inf"),
+    ] {
+        let (f, m) = field("dam-break", &[&format!("{key}={value}")]);
+        assert_eq!(f, key, "{m}");
+    }
+}

@@ -1,0 +1,238 @@
+//! Physical and numerical sanity checks of a deserialised scene, run before any particle is
+//! made, so that a bad setting fails at once with a message saying what is allowed instead of
+//! blowing up (or silently misbehaving) mid-run.
+
+use super::schema::{Scene, Side};
+
+/// Most particles (fluid and walls) a scene may ask for: beyond this a run would exhaust memory
+/// or take days, which is nearly always a typo in `resolution.dx`.
+pub const MAX_PARTICLES: f64 = 20.0e6;
+
+/// Relative slack of the "whole number of dx" and "deep enough" comparisons.
+const REL_TOL: f64 = 1e-6;
+
+type Invalid = (String, String);
+
+fn bad(field: &str, message: String) -> Result<(), Invalid> {
+    Err((field.to_string(), message))
+}
+
+/// `finite > 0`, written so that NaN fails.
+fn positive(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+fn side_name(s: Side) -> &'static str {
+    match s {
+        Side::NoSlip => "no-slip",
+        Side::FreeSlip => "free-slip",
+        Side::Periodic => "periodic",
+        Side::None => "none",
+    }
+}
+
+/// Dummy-particle layers a wall needs to cover the kernel support 2h.
+pub fn layers_needed(dx: f64, support: f64) -> usize {
+    (support / dx * (1.0 - REL_TOL)).ceil().max(1.0) as usize
+}
+
+/// Checks `scene`; on the first problem returns (dotted field, message saying what is allowed).
+pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
+    if scene.name.trim().is_empty() {
+        bad("name", "must not be empty".into())?;
+    }
+
+    // Resolution: everything else is measured in dx and h.
+    let res = &scene.resolution;
+    let dx = res.dx;
+    if !positive(dx) {
+        bad("resolution.dx", format!("must be > 0 (got {dx})"))?;
+    }
+    if !(1.0..=3.0).contains(&res.h_over_dx) {
+        bad("resolution.h_over_dx", format!("must be in [1, 3] (got {})", res.h_over_dx))?;
+    }
+    let support = 2.0 * res.h_over_dx * dx;
+
+    // Domain.
+    let d = &scene.domain;
+    for (field, [lo, hi]) in [("domain.x", d.x), ("domain.y", d.y)] {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            bad(field, format!("must be [min, max], finite, with min < max (got [{lo}, {hi}])"))?;
+        }
+    }
+    for (a, b, fa, fb) in
+        [(d.left, d.right, "domain.left", "domain.right"), (d.bottom, d.top, "domain.bottom", "domain.top")]
+    {
+        if (a == Side::Periodic) != (b == Side::Periodic) {
+            let (field, other, got) = if a == Side::Periodic { (fb, fa, b) } else { (fa, fb, a) };
+            bad(
+                field,
+                format!(
+                    "must be \"periodic\" because {other} is: periodic sides come in pairs \
+                     (got \"{}\")",
+                    side_name(got)
+                ),
+            )?;
+        }
+    }
+    for (field, [lo, hi], side) in [("domain.x", d.x, d.left), ("domain.y", d.y, d.bottom)] {
+        if side != Side::Periodic {
+            continue;
+        }
+        let len = hi - lo;
+        let n = len / dx;
+        if (n - n.round()).abs() > REL_TOL * n.max(1.0) {
+            bad(
+                field,
+                format!("a periodic length must be a whole number of dx = {dx} m: {len} m is {n:.4} dx"),
+            )?;
+        }
+        if len < 3.0 * support * (1.0 - REL_TOL) {
+            bad(
+                field,
+                format!(
+                    "a periodic length must be at least 3 kernel supports, 3 * 2h = {} m \
+                     (got {len} m)",
+                    3.0 * support
+                ),
+            )?;
+        }
+    }
+    let need = layers_needed(dx, support);
+    let any_wall = [d.left, d.right, d.bottom, d.top].into_iter().any(Side::is_wall);
+    if let Some(n) = d.wall_layers
+        && any_wall
+        && (n as f64) * dx < support * (1.0 - REL_TOL)
+    {
+        bad(
+            "domain.wall_layers",
+            format!(
+                "walls must be at least the kernel support 2h = {support} m deep: need >= {need} \
+                 layers of dx = {dx} m (got {n})"
+            ),
+        )?;
+    }
+    if scene.physics.free_surface && d.top != Side::None {
+        bad(
+            "domain.top",
+            format!(
+                "must be \"none\" with physics.free_surface = true: a free surface needs open \
+                 air above (got \"{}\")",
+                side_name(d.top)
+            ),
+        )?;
+    }
+
+    // Particle count, walls included: catches a dx typo before allocating.
+    let layers = d.wall_layers.unwrap_or(need) as f64 * dx;
+    let wall = |s: Side| if s.is_wall() { layers } else { 0.0 };
+    let width = d.x[1] - d.x[0] + wall(d.left) + wall(d.right);
+    let height = d.y[1] - d.y[0] + wall(d.bottom) + wall(d.top);
+    let count = width * height / (dx * dx);
+    if count > MAX_PARTICLES {
+        bad(
+            "resolution.dx",
+            format!(
+                "dx = {dx} m gives about {count:.0} particles (domain incl. walls / dx^2); at \
+                 most {MAX_PARTICLES:.0} are allowed: use a larger dx"
+            ),
+        )?;
+    }
+
+    // Fluid.
+    let f = &scene.fluid;
+    if !positive(f.rho0) {
+        bad("fluid.rho0", format!("must be > 0 (got {})", f.rho0))?;
+    }
+    if let Some(nu) = f.nu
+        && !positive(nu)
+    {
+        bad("fluid.nu", format!("must be > 0 when given (got {nu}); omit it to use fluid.alpha"))?;
+    }
+    if !(f.alpha.is_finite() && f.alpha >= 0.0) {
+        bad("fluid.alpha", format!("must be >= 0 (got {})", f.alpha))?;
+    }
+    if !f.gravity.iter().all(|g| g.is_finite()) {
+        bad("fluid.gravity", format!("must be finite (got {:?})", f.gravity))?;
+    }
+    if f.blocks.is_empty() {
+        bad("fluid.blocks", "must hold at least one block, e.g. [{ x = [0, 1], y = [0, 0.5] }]".into())?;
+    }
+    let tol = 0.5 * dx;
+    for (i, b) in f.blocks.iter().enumerate() {
+        let field = format!("fluid.blocks[{i}]");
+        for (axis, [lo, hi]) in [("x", b.x), ("y", b.y)] {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                bad(&field, format!("{axis} must be [min, max], finite, with min < max (got [{lo}, {hi}])"))?;
+            }
+        }
+        let (w, h) = (b.x[1] - b.x[0], b.y[1] - b.y[0]);
+        if w.min(h) < dx * (1.0 - REL_TOL) {
+            bad(&field, format!("must be at least one dx = {dx} m wide and high (got {w} m x {h} m)"))?;
+        }
+        if b.x[0] < d.x[0] - tol || b.x[1] > d.x[1] + tol || b.y[0] < d.y[0] - tol || b.y[1] > d.y[1] + tol {
+            bad(
+                &field,
+                format!(
+                    "must lie inside the domain x = {:?}, y = {:?} (within dx/2; got x = {:?}, \
+                     y = {:?})",
+                    d.x, d.y, b.x, b.y
+                ),
+            )?;
+        }
+        for (j, o) in f.blocks[..i].iter().enumerate() {
+            let ox = b.x[1].min(o.x[1]) - b.x[0].max(o.x[0]);
+            let oy = b.y[1].min(o.y[1]) - b.y[0].max(o.y[0]);
+            if ox > REL_TOL * dx && oy > REL_TOL * dx {
+                bad(&field, format!("overlaps fluid.blocks[{j}]: blocks may touch but not overlap"))?;
+            }
+        }
+    }
+
+    // Physics.
+    let p = &scene.physics;
+    if !(0.0..=1.0).contains(&p.delta) {
+        bad("physics.delta", format!("must be in [0, 1] (got {})", p.delta))?;
+    }
+    if !(p.mach_factor.is_finite() && p.mach_factor >= 1.0) {
+        bad("physics.mach_factor", format!("must be >= 1 (got {})", p.mach_factor))?;
+    }
+    if !(p.u_ref.is_finite() && p.u_ref >= 0.0) {
+        bad("physics.u_ref", format!("must be >= 0 (got {})", p.u_ref))?;
+    }
+    let g = f.gravity[0].hypot(f.gravity[1]);
+    if !(p.u_ref > 0.0 || (p.free_surface && g > 0.0)) {
+        bad(
+            "physics.u_ref",
+            "gives no sound speed: c0 = mach_factor * max(u_ref, sqrt(g H)) is 0; set \
+             physics.u_ref > 0 (the largest expected flow speed, m/s), or physics.free_surface \
+             = true with nonzero fluid.gravity"
+                .into(),
+        )?;
+    }
+
+    // Time and output.
+    let t = &scene.time;
+    if !positive(t.t_end) {
+        bad("time.t_end", format!("must be > 0 (got {})", t.t_end))?;
+    }
+    if let Some(cfl) = t.cfl
+        && !(cfl > 0.0 && cfl <= 3.0)
+    {
+        bad(
+            "time.cfl",
+            format!(
+                "must be in (0, 3] (got {cfl}); omit it for the integrator's default, {}",
+                t.integrator.default_cfl()
+            ),
+        )?;
+    }
+    let every = scene.output.every;
+    if !(every.is_finite() && every >= 0.0) {
+        bad("output.every", format!("must be >= 0, 0 meaning t_end / 20 (got {every})"))?;
+    }
+    if !scene.init.u0.is_finite() {
+        bad("init.u0", format!("must be finite (got {})", scene.init.u0))?;
+    }
+    Ok(())
+}

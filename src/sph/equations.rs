@@ -1,0 +1,371 @@
+//! The delta-SPH right-hand side (physics.md section 2), as small pure functions of one pair
+//! or one particle, and the two neighbour passes that apply them over all particles.
+//!
+//! Pass 1 (`gradients_and_walls`): for fluid particles the renormalised density gradient
+//! <grad rho>^L_a; for wall particles the dummy-particle extrapolation (walls.rs).
+//! Pass 2 (`rates`): Drho/Dt (continuity + density diffusion) and Dv/Dt (pressure + viscosity
+//! + body force) of every fluid particle.
+//!
+//! Notation: r_ab = r_a - r_b, grad_a W_ab = r_ab F(r) (kernel.rs), V_b = m_b / rho_b.
+
+use rayon::prelude::*;
+
+use super::kernel::Kernel;
+use super::neighbours::CellGrid;
+use super::particles::Particles;
+use super::snapshot::Kind;
+use super::walls;
+use crate::scene::DensityDiffusion;
+
+/// The viscous term, a pluggable choice (after TrixiParticles' viscosity types).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viscosity {
+    /// Monaghan's artificial viscosity (physics.md section 2), coefficient alpha h c0:
+    /// ```text
+    /// alpha h c0 (rho0 / rho_a) sum_b pi_ab grad_a W_ab V_b,  pi_ab = v_ba . r_ba / |r|^2,
+    /// ```
+    /// equivalent to nu = alpha h c0 / 8 in the continuum; on a lattice at h/dx = 1.33 its
+    /// shear viscosity is only 0.82 of that (1.5: 0.89, 2: 0.96), so it serves as a stabiliser.
+    Artificial { alpha_h_c0: f64 },
+    /// Morris et al. (1997) laminar viscosity for a physical nu:
+    /// ```text
+    /// sum_b V_b nu (rho_a + rho_b) / rho_a (r_ab . grad_a W_ab) / (|r|^2 + eta^2) v_ab,
+    /// ```
+    /// whose lattice shear viscosity is 0.98 nu at h/dx = 1.33 (1.5: 0.997).
+    Laminar { nu: f64 },
+}
+
+impl Viscosity {
+    /// The kinematic viscosity this term stands for (m^2/s).
+    pub fn nu(&self) -> f64 {
+        match *self {
+            Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 / 8.0,
+            Viscosity::Laminar { nu } => nu,
+        }
+    }
+
+    /// k in the step limit dt <= k h^2 / nu. The operators' largest lattice eigenvalues
+    /// (checkerboard mode, Wendland C2) give forward-Euler-type stability up to 0.114 h^2/nu
+    /// for the Monaghan form and 0.29-0.36 h^2/nu for Morris' (h/dx from 1 to 2); physics.md's
+    /// 0.125 is kept for Morris and 0.1 used for Monaghan (0.125 blew up within 200 steps).
+    pub fn dt_factor(&self) -> f64 {
+        match self {
+            Viscosity::Artificial { .. } => 0.1,
+            Viscosity::Laminar { .. } => 0.125,
+        }
+    }
+}
+
+/// The constants of the right-hand side, fixed for a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Model {
+    pub kernel: Kernel,
+    pub rho0: f64,
+    pub c0: f64,
+    pub viscosity: Viscosity,
+    /// delta h c0: the coefficient of the density-diffusion sum.
+    pub diffusion_coef: f64,
+    pub diffusion: DensityDiffusion,
+    pub tensile_switch: bool,
+    pub gravity: [f64; 2],
+    /// The fluid box [x_min, x_max, y_min, y_max] whose sides the walls line.
+    pub walls: [f64; 4],
+}
+
+impl Model {
+    /// Regularisation eta^2 = 0.01 h^2 of 1 / |r|^2 in the viscous term.
+    #[inline(always)]
+    fn eta2(&self) -> f64 {
+        0.01 * self.kernel.h() * self.kernel.h()
+    }
+}
+
+/// Linearised Tait equation of state, p = c0^2 (rho - rho0) (seed eq. 5).
+#[inline(always)]
+pub fn pressure(rho: f64, rho0: f64, c0: f64) -> f64 {
+    c0 * c0 * (rho - rho0)
+}
+
+/// Density from pressure, the inverse of [`pressure`].
+#[inline(always)]
+pub fn density(p: f64, rho0: f64, c0: f64) -> f64 {
+    rho0 + p / (c0 * c0)
+}
+
+/// True for particles that carry fluid (and so enter density diffusion and viscosity fully).
+#[inline(always)]
+pub fn is_fluid_like(k: Kind) -> bool {
+    !matches!(k, Kind::Wall)
+}
+
+/// The pressure pair term p_a + p_b, or p_b - p_a where p_a < 0 and the tensile-instability
+/// switch is on (Marrone et al. 2011): repulsive pairs stay repulsive in tension.
+#[inline(always)]
+pub fn pressure_pair(pa: f64, pb: f64, tensile_switch: bool) -> f64 {
+    if tensile_switch && pa < 0.0 { pb - pa } else { pa + pb }
+}
+
+/// psi_ab of the density diffusion: 2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba,
+/// with r_ba = -r_ab; the Molteni form drops the gradient correction.
+#[inline(always)]
+pub fn psi(rho_a: f64, rho_b: f64, grad_a: [f64; 2], grad_b: [f64; 2], rab: [f64; 2]) -> f64 {
+    2.0 * (rho_b - rho_a) + (grad_a[0] + grad_b[0]) * rab[0] + (grad_a[1] + grad_b[1]) * rab[1]
+}
+
+/// Solves M g = s for the symmetric 2x2 renormalisation matrix M = sum_b r_ba (x) grad_a W V_b
+/// (M -> I for full support). Falls back to g = s where M is ill-conditioned (free surface,
+/// few neighbours): det M below 1/4 or far from the identity.
+#[inline(always)]
+pub fn renormalise(m: [f64; 3], s: [f64; 2]) -> [f64; 2] {
+    let det = m[0] * m[2] - m[1] * m[1];
+    if det.abs() < 0.25 || !det.is_finite() {
+        return s;
+    }
+    let inv = 1.0 / det;
+    [inv * (m[2] * s[0] - m[1] * s[1]), inv * (m[0] * s[1] - m[1] * s[0])]
+}
+
+/// Particle volumes V = m / rho. A wall particle keeps its lattice volume m / rho0 = dx^2:
+/// weighting it by its extrapolated density instead (V_w = m / rho_w) takes 1 % of the wall's
+/// share out of the pressure sum at the bottom of a tank 0.5 m deep (rho_w = 1.01 rho0 there),
+/// and the water column sank until the pressure error at the bed reached 4.6 % of rho0 g H.
+pub fn volumes(m: &Model, parts: &Particles, vol: &mut Vec<f64>) {
+    vol.resize(parts.len(), 0.0);
+    (vol, &parts.mass, &parts.rho, &parts.kind).into_par_iter().with_min_len(4096).for_each(
+        |(v, &mass, &rho, &k)| {
+            *v = if k == Kind::Wall { mass / m.rho0 } else { mass / rho };
+        },
+    );
+}
+
+/// Smallest eigenvalue of the symmetric 2x2 matrix [m0 m1; m1 m2].
+#[inline(always)]
+pub fn min_eigenvalue(m: [f64; 3]) -> f64 {
+    let mean = 0.5 * (m[0] + m[2]);
+    let d = (0.25 * (m[0] - m[2]) * (m[0] - m[2]) + m[1] * m[1]).sqrt();
+    mean - d
+}
+
+/// Smallest eigenvalue of the renormalisation matrix above which a particle counts as inside
+/// the fluid (full kernel support); below it the particle is on or near a free surface
+/// (Marrone et al. 2010 use 0.75 for a surface's vicinity).
+pub const INTERIOR_EIGENVALUE: f64 = 0.75;
+
+/// Pass 1: fills `aux` for every particle: fluid -> [d rho/dx, d rho/dy, lambda_min(M), 0]
+/// (the density gradient renormalised where the scheme needs it, zero otherwise; lambda_min
+/// tells free-surface particles from interior ones); wall -> [p, rho, u, v] extrapolated from
+/// the fluid.
+pub fn gradients_and_walls(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &mut Vec<[f64; 4]>,
+) {
+    let n = parts.len();
+    aux.resize(n, [0.0; 4]);
+    let support = m.kernel.support();
+    let (x, y) = (&parts.x[..], &parts.y[..]);
+    aux.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, out)| {
+        *out = match parts.kind[a] {
+            Kind::Wall => walls::extrapolate(m, parts, vol, grid, a),
+            _ => {
+                let rho_a = parts.rho[a];
+                let mut mm = [0.0; 3];
+                let mut s = [0.0; 2];
+                // Walls count: their extrapolated densities continue the fluid's hydrostatic
+                // gradient, so the renormalised gradient stays exact next to a wall.
+                grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+                    let f = m.kernel.grad_factor(r2.sqrt()) * vol[b];
+                    // r_ba (x) r_ab F V_b = -r_ab (x) r_ab F V_b
+                    mm[0] -= rx * rx * f;
+                    mm[1] -= rx * ry * f;
+                    mm[2] -= ry * ry * f;
+                    let d = (parts.rho[b] - rho_a) * f;
+                    s[0] += d * rx;
+                    s[1] += d * ry;
+                });
+                let g = if m.diffusion == DensityDiffusion::Antuono { renormalise(mm, s) } else { [0.0; 2] };
+                [g[0], g[1], min_eigenvalue(mm), 0.0]
+            }
+        };
+    });
+}
+
+/// Pass 2: `rates[a] = [du/dt, dv/dt, drho/dt]` for every fluid particle (zero for others).
+/// `grad` is pass 1's output (fluid rows).
+pub fn rates(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    let n = parts.len();
+    rates.resize(n, [0.0; 3]);
+    let support = m.kernel.support();
+    let eta2 = m.eta2();
+    let (x, y) = (&parts.x[..], &parts.y[..]);
+    let with_gradient = m.diffusion == DensityDiffusion::Antuono;
+    let with_diffusion = m.diffusion != DensityDiffusion::None;
+    rates.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, out)| {
+        if parts.kind[a] != Kind::Fluid {
+            *out = [0.0; 3];
+            return;
+        }
+        let (ua, va, rho_a, pa) = (parts.u[a], parts.v[a], parts.rho[a], parts.p[a]);
+        let grad_a = if with_gradient { [aux[a][0], aux[a][1]] } else { [0.0; 2] };
+        // The tensile switch acts inside the fluid only: at a free surface the truncated
+        // kernel makes p_b - p_a pull surface particles in tension apart (a dam break's foot
+        // went to -10 % density within 90 steps with the switch on everywhere).
+        let tensile = m.tensile_switch && aux[a][2] >= INTERIOR_EIGENVALUE;
+        let mut div = 0.0; // sum_b (v_b - v_a) . grad_a W V_b
+        let mut diff = 0.0; // sum_b psi_ab (r_ba . grad_a W) / r^2 V_b = -sum psi F V_b
+        let mut fp = [0.0; 2]; // sum_b P_ab grad_a W V_b
+        let mut fv = [0.0; 2]; // sum_b pi_ab grad_a W V_b
+        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+            let kb = parts.kind[b];
+            let f = m.kernel.grad_factor(r2.sqrt());
+            let vol = vol[b];
+            let fvol = f * vol;
+            let (ub, vb) = (parts.u[b], parts.v[b]);
+            let fluid_b = is_fluid_like(kb);
+            // Continuity: walls are static, so their velocity there is zero.
+            let (cu, cv) = if fluid_b { (ub - ua, vb - va) } else { (-ua, -va) };
+            div += (cu * rx + cv * ry) * fvol;
+            // Density diffusion between fluid particles only: a fluid-wall flux (walls
+            // neither gain nor lose mass, and their density follows the fluid's through the
+            // extrapolation) fed back into the near-wall rows and set a still tank moving
+            // after 1 s.
+            if fluid_b && with_diffusion {
+                let grad_b = if with_gradient { [aux[b][0], aux[b][1]] } else { [0.0; 2] };
+                diff -= psi(rho_a, parts.rho[b], grad_a, grad_b, [rx, ry]) * fvol;
+            }
+            let pab = pressure_pair(pa, parts.p[b], tensile);
+            fp[0] += pab * rx * fvol;
+            fp[1] += pab * ry * fvol;
+            if fluid_b || parts.no_slip[b] {
+                // A wall's u, v is its ghost velocity.
+                match m.viscosity {
+                    Viscosity::Artificial { .. } => {
+                        // pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2)
+                        let pi = -((ub - ua) * rx + (vb - va) * ry) / (r2 + eta2);
+                        fv[0] += pi * rx * fvol;
+                        fv[1] += pi * ry * fvol;
+                    }
+                    Viscosity::Laminar { .. } => {
+                        // (rho_a + rho_b) (r_ab . grad_a W) / (r^2 + eta^2) v_ab V_b
+                        let c = (rho_a + parts.rho[b]) * r2 / (r2 + eta2) * fvol;
+                        fv[0] += c * (ua - ub);
+                        fv[1] += c * (va - vb);
+                    }
+                }
+            }
+        });
+        let inv_rho = 1.0 / rho_a;
+        let visc = match m.viscosity {
+            Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 * m.rho0 * inv_rho,
+            Viscosity::Laminar { nu } => nu * inv_rho,
+        };
+        *out = [
+            -fp[0] * inv_rho + visc * fv[0] + m.gravity[0],
+            -fp[1] * inv_rho + visc * fv[1] + m.gravity[1],
+            -rho_a * div + m.diffusion_coef * diff,
+        ];
+    });
+}
+
+/// Particle-shifting displacement of fluid particle a (Sun et al. 2017):
+/// ```text
+/// dr_a = -C Ma (2h)^2 sum_b [1 + R (W_ab / W(dx))^n] grad_a W_ab V_b,
+/// ```
+/// C = 1.5, R = 0.2, n = 4, Ma = max|v| / c0, limited to 0.05 dx a step and applied only where
+/// the kernel is fully supported (Shepard sum sum_b V_b W_ab + V_a W(0) >= 0.95), since a
+/// truncated kernel would pull surface particles outwards. Walls count as neighbours, so no
+/// particle is shifted into a wall.
+pub fn shifting(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    dx: f64,
+    mach: f64,
+    out: &mut Vec<[f64; 2]>,
+) {
+    const C: f64 = 1.5;
+    const R: f64 = 0.2;
+    let n = parts.len();
+    out.resize(n, [0.0; 2]);
+    let support = m.kernel.support();
+    let h = m.kernel.h();
+    let inv_wdx = 1.0 / m.kernel.w(dx);
+    let coef = -C * mach * 4.0 * h * h;
+    let limit = 0.05 * dx;
+    let (x, y) = (&parts.x[..], &parts.y[..]);
+    out.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, o)| {
+        if parts.kind[a] != Kind::Fluid {
+            *o = [0.0; 2];
+            return;
+        }
+        let mut shep = m.kernel.w(0.0) * vol[a];
+        let mut s = [0.0; 2];
+        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+            let (w, f) = m.kernel.w_and_grad(r2.sqrt());
+            let vol = vol[b];
+            shep += w * vol;
+            let q = w * inv_wdx;
+            let c = (1.0 + R * q * q * q * q) * f * vol;
+            s[0] += c * rx;
+            s[1] += c * ry;
+        });
+        if shep < 0.95 {
+            *o = [0.0; 2];
+            return;
+        }
+        let d = [coef * s[0], coef * s[1]];
+        let len = d[0].hypot(d[1]);
+        *o = if len > limit { [d[0] * limit / len, d[1] * limit / len] } else { d };
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equation_of_state_round_trips() {
+        let p = pressure(1003.0, 1000.0, 20.0);
+        assert_eq!(p, 1200.0);
+        assert!((density(p, 1000.0, 20.0) - 1003.0).abs() < 1e-12);
+    }
+
+    /// psi vanishes for a linear density field with its exact gradient: the renormalised
+    /// diffusion leaves a hydrostatic gradient alone.
+    #[test]
+    fn psi_zero_on_linear_field() {
+        let g = [0.3, -2.0];
+        let (ra, rb) = ([0.1, 0.2], [0.13, 0.17]);
+        let rho = |r: [f64; 2]| 1000.0 + g[0] * r[0] + g[1] * r[1];
+        let rab = [ra[0] - rb[0], ra[1] - rb[1]];
+        assert!(psi(rho(ra), rho(rb), g, g, rab).abs() < 1e-12);
+        // The Molteni form does not.
+        assert!(psi(rho(ra), rho(rb), [0.0; 2], [0.0; 2], rab).abs() > 1e-3);
+    }
+
+    #[test]
+    fn renormalise_inverts_and_falls_back() {
+        let m = [2.0, 0.5, 1.0];
+        let g = renormalise(m, [1.0, 2.0]);
+        assert!((m[0] * g[0] + m[1] * g[1] - 1.0).abs() < 1e-12);
+        assert!((m[1] * g[0] + m[2] * g[1] - 2.0).abs() < 1e-12);
+        assert_eq!(renormalise([0.1, 0.0, 0.1], [1.0, 2.0]), [1.0, 2.0]);
+    }
+
+    #[test]
+    fn tensile_switch() {
+        assert_eq!(pressure_pair(-1.0, 3.0, true), 4.0);
+        assert_eq!(pressure_pair(-1.0, 3.0, false), 2.0);
+        assert_eq!(pressure_pair(1.0, 3.0, true), 4.0);
+    }
+}

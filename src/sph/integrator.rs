@@ -1,0 +1,109 @@
+//! Time-step control (physics.md section 4) and the explicit schemes' stage updates.
+//!
+//! The integrated state of a fluid particle is s = (x, y, u, v, rho) with ds/dt =
+//! (u, v, du/dt, dv/dt, drho/dt); the right-hand side comes from equations.rs.
+
+/// The integrated state of one particle: x, y, u, v, rho.
+pub type State = [f64; 5];
+
+/// The adaptive step
+/// ```text
+/// dt = min( cfl h / (c0 + max|v|),  k_visc h^2 / nu,  0.25 sqrt(h / max|a|) ):
+/// ```
+/// acoustic (CFL), viscous diffusion and body-force limits.
+///
+/// k_visc depends on the viscous operator: see [`super::equations::Viscosity::dt_factor`].
+pub fn time_step(cfl: f64, k_visc: f64, h: f64, c0: f64, nu: f64, v_max: f64, a_max: f64) -> f64 {
+    let acoustic = cfl * h / (c0 + v_max);
+    let viscous = if nu > 0.0 { k_visc * h * h / nu } else { f64::INFINITY };
+    let force = if a_max > 0.0 { 0.25 * (h / a_max).sqrt() } else { f64::INFINITY };
+    acoustic.min(viscous).min(force)
+}
+
+/// Derivative of the state: (u, v, du/dt, dv/dt, drho/dt) from the state and its rates.
+#[inline(always)]
+pub fn derivative(s: &State, rate: &[f64; 3]) -> State {
+    [s[2], s[3], rate[0], rate[1], rate[2]]
+}
+
+/// s0 + c k, component-wise.
+#[inline(always)]
+pub fn axpy(s0: &State, c: f64, k: &State) -> State {
+    [s0[0] + c * k[0], s0[1] + c * k[1], s0[2] + c * k[2], s0[3] + c * k[3], s0[4] + c * k[4]]
+}
+
+/// Classical RK4 weights of the stages, and where each stage's state sits (in units of dt).
+pub const RK4_WEIGHTS: [f64; 4] = [1.0 / 6.0, 2.0 / 6.0, 2.0 / 6.0, 1.0 / 6.0];
+pub const RK4_NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+
+/// The symplectic scheme's predictor: half a step with the rates at t^n.
+#[inline(always)]
+pub fn symplectic_predict(s0: &State, k0: &State, dt: f64) -> State {
+    axpy(s0, 0.5 * dt, k0)
+}
+
+/// The symplectic scheme's corrector (as in DualSPHysics): velocity and density by the
+/// midpoint rule, position by the trapezoid of the old and new velocities:
+/// ```text
+/// v^{n+1} = v^n + dt a^{n+1/2},  rho^{n+1} = rho^n + dt drho^{n+1/2},
+/// r^{n+1} = r^n + dt (v^n + v^{n+1}) / 2.
+/// ```
+#[inline(always)]
+pub fn symplectic_correct(s0: &State, k_half: &State, dt: f64) -> State {
+    let u = s0[2] + dt * k_half[2];
+    let v = s0[3] + dt * k_half[3];
+    [s0[0] + 0.5 * dt * (s0[2] + u), s0[1] + 0.5 * dt * (s0[3] + v), u, v, s0[4] + dt * k_half[4]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Integrates a harmonic oscillator x'' = -x with both schemes' update rules and checks
+    /// their orders of accuracy (RK4: error drops ~16x per halving; symplectic: ~4x).
+    #[test]
+    fn orders_on_oscillator() {
+        let rate = |s: &State| [-s[0], -s[1], 0.0];
+        let run_rk4 = |dt: f64, n: usize| {
+            let mut s: State = [1.0, 0.0, 0.0, 1.0, 0.0];
+            for _ in 0..n {
+                let s0 = s;
+                let mut acc = [0.0; 5];
+                let mut st = s0;
+                for i in 0..4 {
+                    let k = derivative(&st, &rate(&st));
+                    acc = axpy(&acc, RK4_WEIGHTS[i], &k);
+                    if i < 3 {
+                        st = axpy(&s0, RK4_NODES[i + 1] * dt, &k);
+                    }
+                }
+                s = axpy(&s0, dt, &acc);
+            }
+            s
+        };
+        let run_sym = |dt: f64, n: usize| {
+            let mut s: State = [1.0, 0.0, 0.0, 1.0, 0.0];
+            for _ in 0..n {
+                let k0 = derivative(&s, &rate(&s));
+                let half = symplectic_predict(&s, &k0, dt);
+                let kh = derivative(&half, &rate(&half));
+                s = symplectic_correct(&s, &kh, dt);
+            }
+            s
+        };
+        let t = 1.0f64;
+        let err = |s: State| ((s[0] - t.cos()).powi(2) + (s[2] + t.sin()).powi(2)).sqrt();
+        let (e1, e2) = (err(run_rk4(0.1, 10)), err(run_rk4(0.05, 20)));
+        assert!(e1 / e2 > 14.0, "rk4 ratio {}", e1 / e2);
+        let (e1, e2) = (err(run_sym(0.1, 10)), err(run_sym(0.05, 20)));
+        assert!(e1 / e2 > 3.5, "symplectic ratio {}", e1 / e2);
+    }
+
+    #[test]
+    fn step_limits() {
+        let dt = time_step(0.25, 0.1, 0.01, 10.0, 0.0, 0.0, 0.0);
+        assert!((dt - 0.00025).abs() < 1e-15);
+        assert!(time_step(0.25, 0.1, 0.01, 10.0, 1.0, 0.0, 0.0) < dt);
+        assert!((time_step(10.0, 0.1, 0.01, 1.0, 0.0, 0.0, 1e4) - 0.25 * 1e-3).abs() < 1e-12);
+    }
+}

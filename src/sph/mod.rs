@@ -1,0 +1,14 @@
+//! The SPH solver: pure physics, no files, threads or windows.
+
+pub mod equations;
+pub mod integrator;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod setup;
+pub mod snapshot;
+pub mod solver;
+pub mod walls;
+
+pub use snapshot::{Kind, Snapshot};
+pub use solver::{Instability, Solver, Totals, Work};

@@ -1,0 +1,116 @@
+//! Particle storage as a struct of arrays: one `Vec` a field, all the same length, so the
+//! hot loops stream through memory and rayon splits them without locks.
+
+use super::snapshot::{Kind, Snapshot};
+
+/// Every particle of a simulation, fluid and wall alike (walls take part in the fluid's sums).
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    /// Velocity. For a wall particle: the ghost velocity used by the viscous term.
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    pub rho: Vec<f64>,
+    pub p: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub tracer: Vec<f64>,
+    pub kind: Vec<Kind>,
+    /// Wall particles only: true where the wall is no-slip.
+    pub no_slip: Vec<bool>,
+    pub id: Vec<u64>,
+}
+
+/// One particle's initial values, for building a [`Particles`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParticleInit {
+    pub x: f64,
+    pub y: f64,
+    pub u: f64,
+    pub v: f64,
+    pub rho: f64,
+    pub p: f64,
+    pub mass: f64,
+    pub tracer: f64,
+    pub kind: Kind,
+    pub no_slip: bool,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Appends a particle with the next id.
+    pub fn push(&mut self, q: ParticleInit) {
+        let id = self.id.last().map_or(0, |i| i + 1);
+        self.x.push(q.x);
+        self.y.push(q.y);
+        self.u.push(q.u);
+        self.v.push(q.v);
+        self.rho.push(q.rho);
+        self.p.push(q.p);
+        self.mass.push(q.mass);
+        self.tracer.push(q.tracer);
+        self.kind.push(q.kind);
+        self.no_slip.push(q.no_slip);
+        self.id.push(id);
+    }
+
+    /// Number of fluid particles.
+    pub fn n_fluid(&self) -> usize {
+        self.kind.iter().filter(|&&k| k == Kind::Fluid).count()
+    }
+
+    /// Reorders every field so that new index i holds old particle `order[i]`.
+    /// `scratch` is reused between calls to avoid allocating in the step loop.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        debug_assert_eq!(order.len(), self.len());
+        for field in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.u,
+            &mut self.v,
+            &mut self.rho,
+            &mut self.p,
+            &mut self.mass,
+            &mut self.tracer,
+        ] {
+            permute_vec(field, order, scratch);
+        }
+        self.kind = order.iter().map(|&o| self.kind[o as usize]).collect();
+        self.no_slip = order.iter().map(|&o| self.no_slip[o as usize]).collect();
+        self.id = order.iter().map(|&o| self.id[o as usize]).collect();
+    }
+
+    /// A copy of the state at time `t`, rows sorted by id.
+    pub fn snapshot(&self, t: f64, step: u64) -> Snapshot {
+        let mut idx: Vec<usize> = (0..self.len()).collect();
+        idx.sort_unstable_by_key(|&i| self.id[i]);
+        let pick = |f: &Vec<f64>| idx.iter().map(|&i| f[i]).collect::<Vec<f64>>();
+        Snapshot {
+            t,
+            step,
+            id: idx.iter().map(|&i| self.id[i]).collect(),
+            kind: idx.iter().map(|&i| self.kind[i]).collect(),
+            x: pick(&self.x),
+            y: pick(&self.y),
+            u: pick(&self.u),
+            v: pick(&self.v),
+            p: pick(&self.p),
+            rho: pick(&self.rho),
+            tracer: pick(&self.tracer),
+        }
+    }
+}
+
+/// `field[i] = old field[order[i]]`, through a scratch buffer.
+pub fn permute_vec(field: &mut Vec<f64>, order: &[u32], scratch: &mut Vec<f64>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&o| field[o as usize]));
+    std::mem::swap(field, scratch);
+}

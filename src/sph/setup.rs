@@ -1,0 +1,147 @@
+//! From a scene to particles: the fluid lattice, the wall layers and the initial field.
+//!
+//! Fluid particles sit at cell centres of a lattice of spacing dx anchored at the domain's
+//! lower-left corner; wall particles continue the same lattice outwards from each wall line
+//! (the first layer dx/2 behind it), at least 2h deep, so the fluid sees full kernel support.
+
+use std::f64::consts::PI;
+
+use super::equations::{density, pressure};
+use super::particles::{ParticleInit, Particles};
+use super::snapshot::Kind;
+use crate::scene::{InitFlow, Scene, Side};
+
+/// Sound speed from the seed's rule (eq. 6): c0 = factor max(u_ref, sqrt(g H)), the sqrt(g H)
+/// term only under a free surface, H the depth of the deepest fluid block.
+pub fn sound_speed(scene: &Scene) -> f64 {
+    let p = &scene.physics;
+    let mut u = p.u_ref;
+    if p.free_surface {
+        let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+        u = u.max((g * depth(scene)).sqrt());
+    }
+    p.mach_factor * u
+}
+
+/// Depth H: the highest fluid block top above the domain's floor.
+pub fn depth(scene: &Scene) -> f64 {
+    scene.fluid.blocks.iter().map(|b| b.y[1] - scene.domain.y[0]).fold(0.0, f64::max)
+}
+
+/// Wall layers: the scene's, or the fewest whose depth covers the kernel support 2h.
+pub fn wall_layers(scene: &Scene) -> usize {
+    let r = &scene.resolution;
+    scene.domain.wall_layers.unwrap_or_else(|| crate::scene::layers_needed(r.dx, 2.0 * r.h_over_dx * r.dx))
+}
+
+/// Cell-centre coordinates of the lattice along one axis: the interior `[min, max]` plus
+/// `layers` wall layers beyond each end that is a wall. Returns (coordinate, is_interior).
+fn axis_points(min: f64, max: f64, dx: f64, lo_wall: bool, hi_wall: bool, layers: usize) -> Vec<(f64, bool)> {
+    let n = ((max - min) / dx).round() as usize;
+    let mut pts = Vec::with_capacity(n + 2 * layers);
+    if lo_wall {
+        pts.extend((0..layers).rev().map(|k| (min - (k as f64 + 0.5) * dx, false)));
+    }
+    pts.extend((0..n).map(|i| (min + (i as f64 + 0.5) * dx, true)));
+    if hi_wall {
+        pts.extend((0..layers).map(|k| (max + (k as f64 + 0.5) * dx, false)));
+    }
+    pts
+}
+
+/// All particles of the scene at t = 0, fluid first, then walls.
+pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
+    let d = &scene.domain;
+    let dx = scene.resolution.dx;
+    let rho0 = scene.fluid.rho0;
+    let layers = wall_layers(scene);
+    let xs = axis_points(d.x[0], d.x[1], dx, d.left.is_wall(), d.right.is_wall(), layers);
+    let ys = axis_points(d.y[0], d.y[1], dx, d.bottom.is_wall(), d.top.is_wall(), layers);
+    let mut parts = Particles::default();
+
+    // Fluid: lattice points inside a block (blocks snap to the lattice).
+    let g = scene.fluid.gravity;
+    for &(y, yin) in &ys {
+        for &(x, xin) in &xs {
+            if !(xin && yin) {
+                continue;
+            }
+            let Some(block) =
+                scene.fluid.blocks.iter().find(|b| x > b.x[0] && x < b.x[1] && y > b.y[0] && y < b.y[1])
+            else {
+                continue;
+            };
+            let (mut u, mut v, mut p) = (0.0, 0.0, 0.0);
+            match scene.init.flow {
+                InitFlow::Rest => {
+                    if scene.physics.free_surface {
+                        // Hydrostatic under the block's top for the linear equation of state:
+                        // dp/dy = -rho g with rho = rho0 + p / c0^2 gives
+                        // p = rho0 c0^2 (exp(g (y_top - y) / c0^2) - 1) ~ rho0 g (y_top - y).
+                        // (The linearised p = rho0 g (y_top - y) leaves the bed 1 % short of
+                        // support at g H / c0^2 = 0.01.)
+                        p = rho0 * c0 * c0 * ((-g[1]) * (block.y[1] - y) / (c0 * c0)).exp_m1();
+                    }
+                }
+                InitFlow::TaylorGreen => {
+                    let (lx, ly) = (d.x[1] - d.x[0], d.y[1] - d.y[0]);
+                    let (kx, ky) = (2.0 * PI / lx, 2.0 * PI / ly);
+                    let (sx, sy) = ((x - d.x[0]) * kx, (y - d.y[0]) * ky);
+                    let u0 = scene.init.u0;
+                    u = u0 * sx.sin() * sy.cos();
+                    v = -u0 * sx.cos() * sy.sin();
+                    p = 0.25 * rho0 * u0 * u0 * ((2.0 * sx).cos() + (2.0 * sy).cos());
+                }
+            }
+            let rho = density(p, rho0, c0);
+            parts.push(ParticleInit {
+                x,
+                y,
+                u,
+                v,
+                rho,
+                p: pressure(rho, rho0, c0),
+                mass: rho * dx * dx,
+                tracer: 0.0,
+                kind: Kind::Fluid,
+                no_slip: false,
+            });
+        }
+    }
+
+    // Walls: lattice points outside the interior. A corner is no-slip if either side is.
+    let side_of = |x: f64, y: f64| -> bool {
+        let mut no_slip = false;
+        let mut any = false;
+        for (out, side) in
+            [(x < d.x[0], d.left), (x > d.x[1], d.right), (y < d.y[0], d.bottom), (y > d.y[1], d.top)]
+        {
+            if out {
+                any = true;
+                no_slip |= side == Side::NoSlip;
+            }
+        }
+        debug_assert!(any);
+        no_slip
+    };
+    for &(y, yin) in &ys {
+        for &(x, xin) in &xs {
+            if xin && yin {
+                continue;
+            }
+            parts.push(ParticleInit {
+                x,
+                y,
+                u: 0.0,
+                v: 0.0,
+                rho: rho0,
+                p: 0.0,
+                mass: rho0 * dx * dx,
+                tracer: 0.0,
+                kind: Kind::Wall,
+                no_slip: side_of(x, y),
+            });
+        }
+    }
+    parts
+}

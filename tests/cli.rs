@@ -1,0 +1,126 @@
+//! The command line's contract: outputs, exit codes and one-line errors.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn jetsph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jetsph")).args(args).output().expect("runs")
+}
+
+/// Exit code 2 and exactly one line on stderr, naming `must_name`, with no panic.
+fn assert_bad_input(args: &[&str], must_name: &[&str]) {
+    let out = jetsph(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
+    for s in must_name {
+        assert!(err.contains(s), "{args:?}: {err} does not name {s}");
+    }
+}
+
+#[test]
+fn bad_input_gets_one_line_and_exit_2() {
+    assert_bad_input(&["no-such-scene", "--no-window"], &["no-such-scene", "hydrostatic"]);
+    assert_bad_input(&["/nonexistent/x.toml", "--no-window"], &["/nonexistent/x.toml"]);
+    assert_bad_input(&["hydrostatic", "--no-window", "--set", "resolution.dx=-0.01"], &["resolution.dx"]);
+    assert_bad_input(&["hydrostatic", "--no-window", "--set", "resolution.spacing=0.01"], &["spacing"]);
+    assert_bad_input(&["hydrostatic", "--no-window", "--set", "domain.wall_layers=1"], &["wall_layers"]);
+    assert_bad_input(
+        &["hydrostatic", "--no-window", "--set", "domain.left=wal"],
+        &["domain.left", "no-slip"],
+    );
+    assert_bad_input(&["hydrostatic", "--no-window", "--set", "nodot"], &["nodot"]);
+    assert_bad_input(&["hydrostatic", "--no-window", "--threads", "0"], &["--threads"]);
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\n[domain\nx = [0, 1]\n").unwrap();
+    assert_bad_input(&[bad.to_str().unwrap(), "--no-window"], &["bad.toml", "line 2"]);
+}
+
+#[test]
+fn list_cases_names_every_builtin() {
+    let out = jetsph(&["--list-cases"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for name in ["hydrostatic", "poiseuille", "taylor-green", "dam-break"] {
+        assert!(text.lines().any(|l| l.starts_with(name) && l.len() > name.len() + 10), "{name}: {text}");
+    }
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn headless_run_writes_the_documented_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let out = jetsph(&[
+        "hydrostatic",
+        "--no-window",
+        "--t-end",
+        "0.02",
+        "--out",
+        d,
+        "--set",
+        "resolution.dx=0.05",
+        "--set",
+        "output.every=0.01",
+        "--threads",
+        "2",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_str(&read(&dir.path().join("summary.json"))).unwrap();
+    for key in [
+        "case",
+        "status",
+        "message",
+        "sim_time",
+        "steps",
+        "wall_time_s",
+        "particles_fluid_final",
+        "particle_updates_per_s",
+        "sim_seconds_per_wall_second",
+        "mass_initial",
+        "mass_final",
+        "mass_in",
+        "mass_out",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["case"], "hydrostatic");
+    assert!((summary["sim_time"].as_f64().unwrap() - 0.02).abs() < 1e-12);
+    let series = read(&dir.path().join("series.csv"));
+    assert!(series.starts_with("t,dt,steps,n_fluid,kinetic_energy,mass_in,mass_out,max_abs_density_error"));
+    assert_eq!(series.lines().count(), 1 + 3, "rows at t = 0, 0.01, 0.02: {series}");
+    let index = read(&dir.path().join("snapshots/index.csv"));
+    assert_eq!(index.lines().next(), Some("file,t"));
+    assert_eq!(index.lines().count(), 1 + 3);
+    let first = read(&dir.path().join("snapshots/000000.csv"));
+    assert_eq!(first.lines().next(), Some("id,kind,x,y,u,v,p,rho,tracer"));
+    assert!(first.lines().skip(1).all(|l| ["fluid", "wall"].contains(&l.split(',').nth(1).unwrap())));
+    assert!(read(&dir.path().join("snapshots/000002.vtp")).contains("<VTKFile"));
+}
+
+/// A sound speed far below the seed's rule (c0 = 2.2 m/s for a 0.5 m column) makes the
+/// density error leave its 10 % bound: exit code 1, status "unstable", a message saying when
+/// and where, and the outputs so far kept.
+#[test]
+fn unstable_run_exits_1_with_when_and_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let out = jetsph(&["dam-break", "--no-window", "--out", d, "--set", "physics.mach_factor=1", "-q"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("unstable at t = ") && err.contains("fluid particle") && err.contains(" m"),
+        "{err}"
+    );
+    let summary: serde_json::Value = serde_json::from_str(&read(&dir.path().join("summary.json"))).unwrap();
+    assert_eq!(summary["status"], "unstable");
+    assert!(summary["message"].as_str().unwrap().contains("step"));
+    assert!(dir.path().join("snapshots/000000.csv").exists());
+}

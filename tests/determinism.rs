@@ -1,0 +1,23 @@
+//! Runs are bit-identical whatever the thread count.
+
+use jetsph::headless::{self, RunOptions};
+use jetsph::scene;
+
+fn run_with_threads(case: &str, set: &[&str], threads: usize) -> jetsph::sph::Snapshot {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let loaded = scene::load(case, &set).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| headless::run(&loaded.scene, &RunOptions::default()).unwrap().last)
+}
+
+#[test]
+fn one_and_two_threads_give_identical_snapshots() {
+    // Walls, gravity, a free surface and both density-gradient passes.
+    let a = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 1);
+    let b = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 2);
+    assert_eq!(a, b);
+    // Periodic boundaries and particle shifting.
+    let a = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 1);
+    let b = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 2);
+    assert_eq!(a, b);
+}

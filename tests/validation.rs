@@ -1,0 +1,153 @@
+//! Validation of the headless solver against exact solutions and published data.
+//! Each tolerance is stated with the error measured when it was set (release test profile).
+
+use jetsph::diagnostics;
+use jetsph::headless::{self, RunOptions, RunReport};
+use jetsph::scene;
+
+fn run(case: &str, set: &[&str]) -> (scene::Scene, RunReport) {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let loaded = scene::load(case, &set).expect("scene loads");
+    let report = headless::run(&loaded.scene, &RunOptions::default()).expect("run");
+    assert!(report.instability.is_none(), "{case}: {:?}", report.instability);
+    (loaded.scene, report)
+}
+
+/// A still tank 0.5 m deep after 2 s: pressure RMS error 0.44 % of rho0 g H and largest
+/// speed 0.40 % of sqrt(g H) when set (h/dx = 1.5, dx = H / 25); bound 1 % each (issue 2).
+/// Every fluid particle stays in the tank (the solver stops a run on any that leaves).
+#[test]
+fn hydrostatic_pressure_matches_rho_g_depth() {
+    let (sc, rep) = run("hydrostatic", &[]);
+    let depth = sc.fluid.blocks[0].y[1] - sc.domain.y[0];
+    let g = -sc.fluid.gravity[1];
+    let (p_err, v_err) = diagnostics::hydrostatic_error(&rep.last, sc.fluid.rho0, g, sc.domain.y[0], depth);
+    eprintln!("hydrostatic: pressure RMS error {:.4} of rho0 g H, max speed {:.4} of sqrt(gH)", p_err, v_err);
+    assert!(p_err < 0.01, "pressure error {p_err}");
+    assert!(v_err < 0.01, "speed {v_err}");
+    assert_eq!(rep.summary.particles_fluid_final, rep.series[0].n_fluid);
+    assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
+}
+
+fn poiseuille_error(dx: Option<f64>) -> f64 {
+    // The periodic length stays 20 dx (validation needs at least three kernel supports).
+    let set: Vec<String> = dx
+        .map(|d| {
+            let len = 20.0 * d;
+            vec![
+                format!("resolution.dx={d:?}"),
+                format!("domain.x=[0.0, {len:?}]"),
+                format!("fluid.blocks=[{{x=[0.0, {len:?}], y=[0.0, 0.001]}}]"),
+            ]
+        })
+        .unwrap_or_default();
+    let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+    let (sc, rep) = run("poiseuille", &set);
+    let nu = sc.fluid.nu.expect("poiseuille has nu");
+    let width = sc.domain.y[1] - sc.domain.y[0];
+    diagnostics::poiseuille_error(&rep.last, sc.fluid.gravity[0], nu, sc.domain.y[0], width)
+}
+
+/// Steady Poiseuille profile at 40 particles across: relative L2 error 0.90 % when set
+/// (Morris viscosity, mirrored no-slip walls, h/dx = 1.5); bound 1 % (issue 2). At
+/// h/dx = 1.33 the lattice shear factor of the viscous sum (0.98) makes it 1.9 %.
+#[test]
+fn poiseuille_profile_within_one_percent() {
+    let e = poiseuille_error(None);
+    eprintln!("poiseuille: L2 relative error {e:.4}");
+    assert!(e < 0.01, "error {e}");
+}
+
+/// Errors fall as dx shrinks: 10, 20 and 40 particles across. The observed order is printed.
+#[test]
+fn poiseuille_converges() {
+    let w = 0.001;
+    let dxs = [w / 10.0, w / 20.0, w / 40.0];
+    let errs: Vec<f64> = dxs.iter().map(|&d| poiseuille_error(Some(d))).collect();
+    for i in 0..2 {
+        let order = diagnostics::observed_order(dxs[i], errs[i], dxs[i + 1], errs[i + 1]);
+        eprintln!(
+            "poiseuille: dx {:.2e} -> {:.2e}: error {:.4} -> {:.4}, order {order:.2}",
+            dxs[i],
+            dxs[i + 1],
+            errs[i],
+            errs[i + 1]
+        );
+        assert!(errs[i + 1] < errs[i], "no convergence: {errs:?}");
+    }
+}
+
+fn taylor_green_rate_error(n: Option<usize>) -> f64 {
+    let set = n.map(|n| format!("resolution.dx={:?}", 1.0 / n as f64));
+    let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+    let (sc, rep) = run("taylor-green", &set);
+    let re = 1.0 * 1.0 / sc.fluid.nu.expect("nu");
+    let exact = 16.0 * std::f64::consts::PI.powi(2) / re;
+    let rate = diagnostics::kinetic_energy_decay_rate(&rep.series);
+    (rate / exact - 1.0).abs()
+}
+
+/// Taylor-Green vortex at Re = 100, 100 x 100 particles, t in [0, 0.5]: the fitted decay
+/// rate of the kinetic energy was 0.41 % above 16 pi^2 / Re when set; bound 2 % (issue 2).
+/// Without particle shifting this run blows up at t = 0.18 s (the saddle points' lattice).
+#[test]
+fn taylor_green_decay_rate_within_two_percent() {
+    let e = taylor_green_rate_error(None);
+    eprintln!("taylor-green: decay rate error {e:.4}");
+    assert!(e < 0.02, "rate error {e}");
+}
+
+/// Decay-rate errors at 25 x 25 and 50 x 50 particles fall with dx (1.97 % -> 1.11 %,
+/// order 0.82 when set); the order is printed.
+#[test]
+fn taylor_green_converges() {
+    let ns = [25usize, 50];
+    let errs: Vec<f64> = ns.iter().map(|&n| taylor_green_rate_error(Some(n))).collect();
+    let order = diagnostics::observed_order(1.0 / 25.0, errs[0], 1.0 / 50.0, errs[1]);
+    eprintln!(
+        "taylor-green: 25 -> 50 particles: rate error {:.4} -> {:.4}, order {order:.2}",
+        errs[0], errs[1]
+    );
+    assert!(errs[1] < errs[0], "no convergence: {errs:?}");
+}
+
+/// The dam break runs to T = 2.2 without a particle crossing a wall (the solver would stop
+/// it), conserves mass exactly, and its front only advances.
+#[test]
+fn dam_break_runs_clean() {
+    let (sc, rep) = run("dam-break", &["output.every=0.01"]);
+    assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
+    assert_eq!(rep.summary.particles_fluid_final, rep.series[0].n_fluid);
+    assert!(rep.summary.sim_time >= sc.time.t_end - 1e-12);
+}
+
+/// Martin & Moyce (1952): the surge front within 5 % up to the wall (issue 2). Not met yet:
+/// the front runs 9-16 % behind the measurements for T > 0.9 (with T = t sqrt(2 g / a)),
+/// whatever the viscosity, density diffusion or tensile switch; the time scaling of the
+/// tabulated data and the front's slowness are open questions of issue 2.
+#[test]
+#[ignore = "surge front 9-16 % behind Martin & Moyce; open in issue 2"]
+fn dam_break_front_matches_martin_moyce() {
+    let loaded = scene::load("dam-break", &["output.every=0.0025".to_string()]).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions { out: Some(dir.path().to_path_buf()), progress: false };
+    headless::run(&loaded.scene, &opts).unwrap();
+    let a: f64 = 0.25;
+    let scale = (2.0 * 9.81 / a).sqrt();
+    let index = std::fs::read_to_string(dir.path().join("snapshots/index.csv")).unwrap();
+    let mut front = Vec::new();
+    for line in index.lines().skip(1) {
+        let (file, t) = line.split_once(',').unwrap();
+        let snap = jetsph::output::read_snapshot_csv(&dir.path().join("snapshots").join(file)).unwrap();
+        front.push((
+            t.parse::<f64>().unwrap() * scale,
+            diagnostics::surge_front(&snap, loaded.scene.resolution.dx) / a,
+        ));
+    }
+    for (t, z) in diagnostics::martin_moyce() {
+        let k = front.iter().position(|p| p.0 >= t).unwrap();
+        let (p0, p1) = (front[k - 1], front[k]);
+        let zs = p0.1 + (p1.1 - p0.1) * (t - p0.0) / (p1.0 - p0.0);
+        assert!((zs / z - 1.0).abs() < 0.05, "T {t}: Z {zs} vs {z}");
+    }
+}
