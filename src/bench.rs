@@ -1,6 +1,6 @@
 //! `jetsph bench`: throughput of the full right-hand side (both neighbour passes, every
-//! term) on a periodic box of fluid (a Taylor-Green vortex) at several particle counts, with
-//! the time split between neighbour search, sums and integration.
+//! term) on a periodic box of fluid (a Taylor-Green vortex, particle shifting off) at several
+//! particle counts, with the time split between neighbour search, sums and integration.
 
 use std::time::Instant;
 
@@ -46,6 +46,8 @@ pub fn measure(n: usize, steps: u64, h_over_dx: f64, integrator: &str) -> Result
         format!("resolution.dx={dx:?}"),
         format!("resolution.h_over_dx={h_over_dx:?}"),
         format!("time.integrator={integrator}"),
+        // The right-hand side alone: shifting is a separate, optional pass.
+        "physics.shifting=false".to_string(),
     ];
     let loaded = scene::load("taylor-green", &set).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut solver = Solver::new(&loaded.scene);
