@@ -71,6 +71,7 @@ pub struct Solver {
     rates: Vec<[f64; 3]>,
     s0: Vec<State>,
     acc: Vec<State>,
+    next: Vec<State>,
     scratch: Vec<f64>,
     shift: Vec<[f64; 2]>,
     shifting: bool,
@@ -135,6 +136,7 @@ impl Solver {
             rates: Vec::new(),
             s0: Vec::new(),
             acc: Vec::new(),
+            next: Vec::new(),
             scratch: Vec::new(),
             shift: Vec::new(),
             shifting: scene.physics.shifting,
@@ -229,7 +231,6 @@ impl Solver {
                 [p.p[i], p.rho[i], p.u[i], p.v[i]] = *aux;
             }
         }
-        // Wall densities changed: refresh nothing in `vol` (walls keep dx^2, fluid is current).
         equations::rates(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
         let t2 = std::time::Instant::now();
         self.work.time_sums += (t2 - t1).as_secs_f64();
@@ -317,12 +318,10 @@ impl Solver {
         let mut int_time = t_int.elapsed().as_secs_f64();
         match self.integrator {
             Integrator::Symplectic => {
-                let half = self.stage(|s0, k| integrator::symplectic_predict(s0, k, dt));
-                self.store(&half);
+                self.stage_and_store(|s0, k| integrator::symplectic_predict(s0, k, dt));
                 self.evaluate();
                 let t1 = std::time::Instant::now();
-                let new = self.stage(|s0, k| integrator::symplectic_correct(s0, k, dt));
-                self.store(&new);
+                self.stage_and_store(|s0, k| integrator::symplectic_correct(s0, k, dt));
                 int_time += t1.elapsed().as_secs_f64();
             }
             Integrator::Rk4 => {
@@ -339,14 +338,18 @@ impl Solver {
                         let k = integrator::derivative(&Self::state_of(parts, j), &rates[j]);
                         *a = integrator::axpy(a, w, &k);
                     });
-                    let next = if i < 3 {
+                    if i < 3 {
                         let c = integrator::RK4_NODES[i + 1] * dt;
-                        self.stage(|s0, k| integrator::axpy(s0, c, k))
+                        self.stage_and_store(|s0, k| integrator::axpy(s0, c, k));
                     } else {
-                        let acc = &self.acc;
-                        self.s0.par_iter().zip(acc).map(|(s0, a)| integrator::axpy(s0, dt, a)).collect()
-                    };
-                    self.store(&next);
+                        let mut next = std::mem::take(&mut self.next);
+                        next.clear();
+                        next.par_extend(
+                            self.s0.par_iter().zip(&self.acc).map(|(s0, a)| integrator::axpy(s0, dt, a)),
+                        );
+                        self.store(&next);
+                        self.next = next;
+                    }
                     int_time += t1.elapsed().as_secs_f64();
                 }
             }
@@ -374,15 +377,22 @@ impl Solver {
         self.check()
     }
 
-    /// New states `f(s0, ds/dt)` from the saved states and the current rates.
-    fn stage(&self, f: impl Fn(&State, &State) -> State + Sync) -> Vec<State> {
+    /// New states `f(s0, ds/dt)` from the saved states and the current rates, into `out`
+    /// (a reused buffer: the step loop does not allocate).
+    fn stage(&self, out: &mut Vec<State>, f: impl Fn(&State, &State) -> State + Sync) {
         let p = &self.parts;
-        self.s0
-            .par_iter()
-            .enumerate()
-            .with_min_len(1024)
-            .map(|(i, s0)| f(s0, &integrator::derivative(&Self::state_of(p, i), &self.rates[i])))
-            .collect()
+        out.resize(self.s0.len(), [0.0; 5]);
+        out.par_iter_mut().zip(&self.s0).enumerate().with_min_len(1024).for_each(|(i, (o, s0))| {
+            *o = f(s0, &integrator::derivative(&Self::state_of(p, i), &self.rates[i]));
+        });
+    }
+
+    /// Runs [`Self::stage`] and stores the result in the particles.
+    fn stage_and_store(&mut self, f: impl Fn(&State, &State) -> State + Sync) {
+        let mut next = std::mem::take(&mut self.next);
+        self.stage(&mut next, f);
+        self.store(&next);
+        self.next = next;
     }
 
     /// Advances to `t_end` (or until unstable).
