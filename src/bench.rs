@@ -35,6 +35,7 @@ pub struct BenchRow {
     pub neighbours_fraction: f64,
     pub sums_fraction: f64,
     pub integrate_fraction: f64,
+    /// Nominal neighbours within 2h on the lattice, pi (2h/dx)^2 - 1.
     pub mean_neighbours: f64,
 }
 

@@ -193,7 +193,7 @@ pub fn gradients_and_walls(
 }
 
 /// Pass 2: `rates[a] = [du/dt, dv/dt, drho/dt]` for every fluid particle (zero for others).
-/// `grad` is pass 1's output (fluid rows).
+/// `aux` is pass 1's output.
 pub fn rates(
     m: &Model,
     parts: &Particles,

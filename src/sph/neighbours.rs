@@ -99,11 +99,22 @@ pub struct CellGrid {
     start: Vec<u32>,
     cell: Vec<u32>,
     order: Vec<u32>,
+    // Scratch of `sort`, kept so the step loop does not allocate.
+    unsorted: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl CellGrid {
     pub fn new(ax: Axis, ay: Axis) -> Self {
-        CellGrid { ax, ay, start: vec![0; ax.cells * ay.cells + 1], cell: Vec::new(), order: Vec::new() }
+        CellGrid {
+            ax,
+            ay,
+            start: vec![0; ax.cells * ay.cells + 1],
+            cell: Vec::new(),
+            order: Vec::new(),
+            unsorted: Vec::new(),
+            fill: Vec::new(),
+        }
     }
 
     /// Number of cells.
@@ -124,11 +135,12 @@ impl CellGrid {
         let n = x.len();
         let nc = self.n_cells();
         let (ax, ay) = (self.ax, self.ay);
-        let cells: Vec<u32> =
-            x.iter().zip(y).map(|(&px, &py)| (ax.cell_of(px) + ay.cell_of(py) * ax.cells) as u32).collect();
+        self.unsorted.clear();
+        self.unsorted
+            .extend(x.iter().zip(y).map(|(&px, &py)| (ax.cell_of(px) + ay.cell_of(py) * ax.cells) as u32));
         self.start.clear();
         self.start.resize(nc + 1, 0);
-        for &c in &cells {
+        for &c in &self.unsorted {
             self.start[c as usize + 1] += 1;
         }
         for c in 0..nc {
@@ -138,9 +150,10 @@ impl CellGrid {
         self.order.resize(n, 0);
         self.cell.clear();
         self.cell.resize(n, 0);
-        let mut fill: Vec<u32> = self.start[..nc].to_vec();
-        for (i, &c) in cells.iter().enumerate() {
-            let slot = &mut fill[c as usize];
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..nc]);
+        for (i, &c) in self.unsorted.iter().enumerate() {
+            let slot = &mut self.fill[c as usize];
             self.order[*slot as usize] = i as u32;
             self.cell[*slot as usize] = c;
             *slot += 1;

@@ -67,8 +67,8 @@ impl Particles {
     }
 
     /// Reorders every field so that new index i holds old particle `order[i]`.
-    /// `scratch` is reused between calls to avoid allocating in the step loop.
-    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+    /// `scratch` is reused between calls so the step loop does not allocate.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         debug_assert_eq!(order.len(), self.len());
         for field in [
             &mut self.x,
@@ -80,11 +80,11 @@ impl Particles {
             &mut self.mass,
             &mut self.tracer,
         ] {
-            permute_vec(field, order, scratch);
+            permute_vec(field, order, &mut scratch.f64s);
         }
-        self.kind = order.iter().map(|&o| self.kind[o as usize]).collect();
-        self.no_slip = order.iter().map(|&o| self.no_slip[o as usize]).collect();
-        self.id = order.iter().map(|&o| self.id[o as usize]).collect();
+        permute_vec(&mut self.kind, order, &mut scratch.kinds);
+        permute_vec(&mut self.no_slip, order, &mut scratch.flags);
+        permute_vec(&mut self.id, order, &mut scratch.ids);
     }
 
     /// A copy of the state at time `t`, rows sorted by id.
@@ -108,8 +108,17 @@ impl Particles {
     }
 }
 
+/// Buffers for [`Particles::permute`], one per field type.
+#[derive(Debug, Clone, Default)]
+pub struct PermuteScratch {
+    f64s: Vec<f64>,
+    kinds: Vec<Kind>,
+    flags: Vec<bool>,
+    ids: Vec<u64>,
+}
+
 /// `field[i] = old field[order[i]]`, through a scratch buffer.
-pub fn permute_vec(field: &mut Vec<f64>, order: &[u32], scratch: &mut Vec<f64>) {
+pub fn permute_vec<T: Copy>(field: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
     scratch.clear();
     scratch.extend(order.iter().map(|&o| field[o as usize]));
     std::mem::swap(field, scratch);

@@ -7,7 +7,7 @@ use super::equations::{self, Model, Viscosity};
 use super::integrator::{self, State};
 use super::kernel::Kernel;
 use super::neighbours::{Axis, CellGrid};
-use super::particles::Particles;
+use super::particles::{Particles, PermuteScratch};
 use super::setup;
 use super::snapshot::{Kind, Snapshot};
 use crate::scene::{Integrator, Scene, Side};
@@ -72,7 +72,7 @@ pub struct Solver {
     s0: Vec<State>,
     acc: Vec<State>,
     next: Vec<State>,
-    scratch: Vec<f64>,
+    scratch: PermuteScratch,
     shift: Vec<[f64; 2]>,
     shifting: bool,
     dx: f64,
@@ -137,7 +137,7 @@ impl Solver {
             s0: Vec::new(),
             acc: Vec::new(),
             next: Vec::new(),
-            scratch: Vec::new(),
+            scratch: PermuteScratch::default(),
             shift: Vec::new(),
             shifting: scene.physics.shifting,
             dx: res.dx,
