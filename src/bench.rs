@@ -18,6 +18,10 @@ pub struct BenchArgs {
     /// Steps timed at each size (after two warm-up steps).
     #[arg(long, default_value_t = 10)]
     pub steps: u64,
+    /// Timed repetitions at each size; the fastest is reported (wall times on a shared
+    /// machine vary by up to 2x between runs of the same binary).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: u32,
     /// Smoothing length over particle spacing.
     #[arg(long, default_value_t = 1.33)]
     pub h_over_dx: f64,
@@ -40,7 +44,7 @@ pub struct BenchRow {
 }
 
 /// Measures one size.
-pub fn measure(n: usize, steps: u64, h_over_dx: f64, integrator: &str) -> Result<BenchRow> {
+pub fn measure(n: usize, steps: u64, repeat: u32, h_over_dx: f64, integrator: &str) -> Result<BenchRow> {
     let side = (n as f64).sqrt().round().max(8.0) as usize;
     let dx = 1.0 / side as f64;
     let set = [
@@ -55,13 +59,20 @@ pub fn measure(n: usize, steps: u64, h_over_dx: f64, integrator: &str) -> Result
     for _ in 0..2 {
         solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    let w0 = solver.work();
-    let start = Instant::now();
-    for _ in 0..steps {
-        solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // The fastest of `repeat` timed blocks, with its work counters.
+    let mut best: Option<(f64, crate::sph::Work, crate::sph::Work)> = None;
+    for _ in 0..repeat.max(1) {
+        let w0 = solver.work();
+        let start = Instant::now();
+        for _ in 0..steps {
+            solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        if best.as_ref().is_none_or(|b| wall < b.0) {
+            best = Some((wall, w0, solver.work()));
+        }
     }
-    let wall = start.elapsed().as_secs_f64();
-    let w = solver.work();
+    let (wall, w0, w) = best.expect("at least one repetition");
     let updates = (w.particle_updates - w0.particle_updates) as f64;
     if updates == 0.0 {
         bail!("no particle updates measured");
@@ -96,18 +107,19 @@ pub fn peak_rss_bytes() -> Option<u64> {
 /// Runs the benchmark and prints a table.
 pub fn run(args: &BenchArgs) -> Result<()> {
     println!(
-        "threads: {}, h/dx = {}, integrator = {}, {} steps a size",
+        "threads: {}, h/dx = {}, integrator = {}, {} steps a size, best of {}",
         rayon::current_num_threads(),
         args.h_over_dx,
         args.integrator,
-        args.steps
+        args.steps,
+        args.repeat
     );
     println!(
         "{:>10} {:>14} {:>10} {:>8} {:>8} {:>8} {:>10} {:>12}",
         "particles", "updates/s", "ns/update", "neigh%", "sums%", "integ%", "neighbours", "peak RSS MB"
     );
     for &n in &args.sizes {
-        let r = measure(n, args.steps, args.h_over_dx, &args.integrator)?;
+        let r = measure(n, args.steps, args.repeat, args.h_over_dx, &args.integrator)?;
         println!(
             "{:>10} {:>14.4e} {:>10.1} {:>8.1} {:>8.1} {:>8.1} {:>10.1} {:>12.0}",
             r.particles,

@@ -88,7 +88,7 @@ fn taylor_green_rate_error(n: Option<usize>) -> f64 {
 }
 
 /// Taylor-Green vortex at Re = 100, 100 x 100 particles, t in [0, 0.5]: the fitted decay
-/// rate of the kinetic energy was 0.41 % above 16 pi^2 / Re when set; bound 2 % (issue 2).
+/// rate of the kinetic energy was 0.55 % above 16 pi^2 / Re when set; bound 2 % (issue 2).
 /// Without particle shifting this run blows up at t = 0.18 s (the saddle points' lattice).
 #[test]
 fn taylor_green_decay_rate_within_two_percent() {
@@ -97,8 +97,8 @@ fn taylor_green_decay_rate_within_two_percent() {
     assert!(e < 0.02, "rate error {e}");
 }
 
-/// Decay-rate errors at 25 x 25 and 50 x 50 particles fall with dx (1.97 % -> 1.11 %,
-/// order 0.82 when set); the order is printed.
+/// Decay-rate errors at 25 x 25 and 50 x 50 particles fall with dx (2.28 % -> 1.21 %,
+/// order 0.92 when set); the order is printed.
 #[test]
 fn taylor_green_converges() {
     let ns = [25usize, 50];

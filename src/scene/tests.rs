@@ -232,7 +232,7 @@ fn validation_errors() {
     assert!(m.contains("100.5000 dx"), "{m}");
     let (f, m) = field("taylor-green", &["domain.x=[0,0.05]", "fluid.blocks[0].x=[0,0.05]"]);
     assert_eq!(f, "domain.x");
-    assert!(m.contains("3 kernel supports"), "{m}");
+    assert!(m.contains("3 neighbour ranges"), "{m}");
 
     let (f, _) = field("dam-break", &["domain.top=no-slip"]);
     assert_eq!(f, "domain.top");

@@ -87,13 +87,15 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
                 format!("a periodic length must be a whole number of dx = {dx} m: {len} m is {n:.4} dx"),
             )?;
         }
-        if len < 3.0 * support * (1.0 - REL_TOL) {
+        // The neighbour grid needs three cells of the interaction range 2h + skin along a
+        // periodic axis, the skin being at most h / 2 (solver.rs).
+        let need = 3.0 * 1.25 * support;
+        if len < need * (1.0 - REL_TOL) {
             bad(
                 field,
                 format!(
-                    "a periodic length must be at least 3 kernel supports, 3 * 2h = {} m \
-                     (got {len} m)",
-                    3.0 * support
+                    "a periodic length must be at least 3 neighbour ranges, 3 * 2.5h = {need} m \
+                     (got {len} m)"
                 ),
             )?;
         }

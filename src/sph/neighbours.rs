@@ -1,8 +1,13 @@
-//! Cell-linked neighbour search. Particles are binned into square cells at least one kernel
-//! support (2h) wide, so every neighbour of a particle lies in its own cell or one of the eight
-//! around it. The bins are a counting sort (stable, so the visiting order of neighbours, and
-//! with it every floating-point sum, is the same whatever the thread count). Periodic axes wrap
-//! cell indices and take the minimum-image displacement.
+//! Cell-linked neighbour search. Particles are binned into square cells at least half the
+//! interaction range (2h + skin) wide, so every neighbour of a particle lies within two cells
+//! of its own: a 5 x 5 block covers the range with 31 % fewer candidates than the 3 x 3
+//! block of full-range cells (fewer than five periodic cells fall back to full-range cells).
+//! The bins are a counting sort (stable, so the visiting order of neighbours, and with it every
+//! floating-point sum, is the same whatever the thread count). Periodic axes wrap cell indices
+//! and shift coordinates by the period across the seam.
+
+/// Particles a neighbour-list buffer serves (and the grain of its parallel build).
+const LIST_BLOCK: usize = 1024;
 
 /// One axis of the grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,15 +20,20 @@ pub struct Axis {
     pub cells: usize,
     /// True where the axis is periodic.
     pub periodic: bool,
+    /// Cells searched on each side of a particle's cell (2 with half-range cells, else 1).
+    pub reach: usize,
 }
 
 impl Axis {
-    /// An axis over `[min, max]` with cells at least `cell_min` wide. A periodic axis needs
-    /// three cells or more (checked by scene validation); fewer are raised to one.
-    pub fn new(min: f64, max: f64, cell_min: f64, periodic: bool) -> Self {
+    /// An axis over `[min, max]` for neighbours within `range`: cells at least range / 2
+    /// wide, or range wide where a periodic axis would have fewer than five half-range cells.
+    /// A periodic axis needs three range-wide cells (checked by scene validation).
+    pub fn new(min: f64, max: f64, range: f64, periodic: bool) -> Self {
         let len = max - min;
-        let cells = ((len / cell_min).floor() as usize).max(1);
-        Axis { min, len, cells, periodic }
+        let half = ((2.0 * len / range).floor() as usize).max(1);
+        let (cells, reach) =
+            if !periodic || half >= 5 { (half, 2) } else { (((len / range).floor() as usize).max(1), 1) };
+        Axis { min, len, cells, periodic, reach }
     }
 
     #[inline(always)]
@@ -32,6 +42,12 @@ impl Axis {
         // caught by the stability check) are clamped to the edge cells.
         let c = (x - self.min) * (self.cells as f64 / self.len);
         if c < 0.0 { 0 } else { (c as usize).min(self.cells - 1) }
+    }
+
+    /// The image shifts by code: none, +len, -len.
+    #[inline(always)]
+    fn shifts(&self) -> [f64; 3] {
+        [0.0, self.len, -self.len]
     }
 
     /// Minimum-image displacement along this axis.
@@ -66,22 +82,47 @@ impl Axis {
         }
     }
 
-    /// The cells `c - 1 ..= c + 1` that exist (wrapped where periodic), as a small array.
+    /// The cells `c - reach ..= c + reach` that exist (wrapped where periodic), each with the
+    /// code of the shift (0: none, 1: +len, 2: -len, see [`Axis::shift`]) that turns a
+    /// coordinate difference to a particle there into the minimum-image one.
     #[inline(always)]
-    fn around(&self, c: usize) -> ([usize; 3], usize) {
-        let n = self.cells;
-        if self.periodic && n >= 3 {
-            ([(c + n - 1) % n, c, (c + 1) % n], 3)
+    fn around(&self, c: usize) -> ([(usize, u32); 5], usize) {
+        let (n, k) = (self.cells as isize, self.reach as isize);
+        let mut out = [(0, 0u32); 5];
+        let mut m = 0;
+        for d in -k..=k {
+            let cc = c as isize + d;
+            let item = if cc < 0 {
+                if !self.periodic {
+                    continue;
+                }
+                ((cc + n) as usize, 1)
+            } else if cc >= n {
+                if !self.periodic {
+                    continue;
+                }
+                ((cc - n) as usize, 2)
+            } else {
+                (cc as usize, 0)
+            };
+            out[m] = item;
+            m += 1;
+        }
+        (out, m)
+    }
+
+    /// The cells `c - reach ..= c + reach` as ranges of contiguous cells `[c0, c1)` with their
+    /// shift code: one range, or two at a periodic seam.
+    #[inline(always)]
+    fn ranges(&self, c: usize) -> ([(usize, usize, u32); 2], usize) {
+        let (n, k) = (self.cells as isize, self.reach as isize);
+        let (lo, hi) = (c as isize - k, c as isize + k + 1);
+        if !self.periodic || (lo >= 0 && hi <= n) {
+            ([(lo.max(0) as usize, hi.min(n) as usize, 0), (0, 0, 0)], 1)
+        } else if lo < 0 {
+            ([(0, hi as usize, 0), ((n + lo) as usize, n as usize, 1)], 2)
         } else {
-            let lo = c.saturating_sub(1);
-            let hi = (c + 1).min(n - 1);
-            let mut out = [0; 3];
-            let mut k = 0;
-            for (i, cc) in (lo..=hi).enumerate() {
-                out[i] = cc;
-                k += 1;
-            }
-            (out, k)
+            ([(lo as usize, n as usize, 0), (0, (hi - n) as usize, 2)], 2)
         }
     }
 }
@@ -89,8 +130,9 @@ impl Axis {
 /// Particles sorted by cell: after [`CellGrid::sort`], particles `start[c]..start[c + 1]` are
 /// those of cell c (cells numbered row by row, c = cx + cy * nx), contiguous in memory.
 ///
-/// The grid stays valid while particles move: with cells `2h + skin` wide, a pair closer than
-/// 2h now was closer than `2h + skin` when sorted as long as neither moved more than skin / 2.
+/// The grid stays valid while particles move: built for a range of `2h + skin`, a pair closer
+/// than 2h now was closer than `2h + skin` when sorted as long as neither moved more than
+/// skin / 2.
 /// The solver sorts once a step and bounds the step's displacement by that.
 #[derive(Debug, Clone)]
 pub struct CellGrid {
@@ -102,6 +144,14 @@ pub struct CellGrid {
     // Scratch of `sort`, kept so the step loop does not allocate.
     unsorted: Vec<u32>,
     fill: Vec<u32>,
+    /// Neighbour lists, one buffer per block of `LIST_BLOCK` particles (kept between steps):
+    /// particle a's candidates end at `list_end[a]` in its block's buffer and start where the
+    /// previous particle's end (0 for a block's first). Each entry is the index b (low 28
+    /// bits) and the x and y shift codes (2 bits each).
+    list_end: Vec<u32>,
+    lists: Vec<Vec<u32>>,
+    /// Interaction range the grid and the lists were built for (2h + skin).
+    range: f64,
 }
 
 impl CellGrid {
@@ -114,6 +164,9 @@ impl CellGrid {
             order: Vec::new(),
             unsorted: Vec::new(),
             fill: Vec::new(),
+            list_end: Vec::new(),
+            lists: Vec::new(),
+            range: 0.0,
         }
     }
 
@@ -122,10 +175,11 @@ impl CellGrid {
         self.ax.cells * self.ay.cells
     }
 
-    /// Re-divides the axes into cells at least `cell_min` wide (keeping their extent).
-    pub fn set_cell_size(&mut self, cell_min: f64) {
-        self.ax = Axis::new(self.ax.min, self.ax.min + self.ax.len, cell_min, self.ax.periodic);
-        self.ay = Axis::new(self.ay.min, self.ay.min + self.ay.len, cell_min, self.ay.periodic);
+    /// Re-divides the axes for neighbours within `range` (keeping their extent).
+    pub fn set_range(&mut self, range: f64) {
+        self.range = range;
+        self.ax = Axis::new(self.ax.min, self.ax.min + self.ax.len, range, self.ax.periodic);
+        self.ay = Axis::new(self.ay.min, self.ay.min + self.ay.len, range, self.ay.periodic);
     }
 
     /// Bins particles at (x, y) with a stable counting sort and returns the permutation that
@@ -176,8 +230,8 @@ impl CellGrid {
         let r2max = radius * radius;
         let (cxs, nx) = self.ax.around(self.ax.cell_of(xa));
         let (cys, ny) = self.ay.around(self.ay.cell_of(ya));
-        for &cy in &cys[..ny] {
-            for &cx in &cxs[..nx] {
+        for &(cy, _) in &cys[..ny] {
+            for &(cx, _) in &cxs[..nx] {
                 let c = cy * self.ax.cells + cx;
                 for b in self.start[c] as usize..self.start[c + 1] as usize {
                     let rx = self.ax.delta(xa - x[b]);
@@ -191,9 +245,88 @@ impl CellGrid {
         }
     }
 
-    /// Calls `f(b, rx, ry, r2)` for every particle b within `radius` (at most the cell size
+    /// Calls `f(b, code, rx, ry, r2)` for every particle b within `radius` of particle a by
+    /// scanning the cells around a's: (rx, ry) = r_a - r_b + shift, `code` the packed shift.
+    /// Candidates are screened in chunks into a stack buffer (a branch-free compaction).
+    #[inline(always)]
+    fn scan_cells<F: FnMut(usize, u32, f64, f64, f64)>(
+        &self,
+        a: usize,
+        x: &[f64],
+        y: &[f64],
+        radius: f64,
+        mut f: F,
+    ) {
+        const CHUNK: usize = 32;
+        let (xa, ya) = (x[a], y[a]);
+        let r2max = radius * radius;
+        let nxc = self.ax.cells;
+        let c = self.cell[a] as usize;
+        let (rows, ny) = self.ay.around(c / nxc);
+        let (ranges, nr) = self.ax.ranges(c % nxc);
+        let (sx, sy) = (self.ax.shifts(), self.ay.shifts());
+        let mut idx = [0u32; CHUNK];
+        let mut br = [0.0f64; CHUNK];
+        for &(cy, oy) in &rows[..ny] {
+            let row = cy * nxc;
+            let yo = ya + sy[oy as usize];
+            for &(c0, c1, ox) in &ranges[..nr] {
+                let xo = xa + sx[ox as usize];
+                let code = (ox << 28) | (oy << 30);
+                let (s, e) = (self.start[row + c0] as usize, self.start[row + c1] as usize);
+                let mut j = s;
+                while j < e {
+                    let end = (j + CHUNK).min(e);
+                    let mut n = 0;
+                    for (b, (&xb, &yb)) in (j..end).zip(x[j..end].iter().zip(&y[j..end])) {
+                        let (rx, ry) = (xo - xb, yo - yb);
+                        let r2 = rx * rx + ry * ry;
+                        idx[n] = b as u32;
+                        br[n] = r2;
+                        n += usize::from((r2 < r2max) & (b != a));
+                    }
+                    for k in 0..n {
+                        let b = idx[k] as usize;
+                        f(b, code, xo - x[b], yo - y[b], br[k]);
+                    }
+                    j = end;
+                }
+            }
+        }
+    }
+
+    /// Builds every particle's list of candidates within the grid's range (2h + skin) from
+    /// the cells, once a step after the sort, so the step's neighbour queries (two passes a
+    /// right-hand side, two or four right-hand sides a step) walk a short list instead of the
+    /// 5 x 5 cells. Deterministic: each particle's list is in cell order.
+    pub fn build_lists(&mut self, x: &[f64], y: &[f64]) {
+        use rayon::prelude::*;
+        let n = x.len();
+        assert!(n < (1 << 28), "neighbour lists index at most 2^28 particles");
+        let range = self.range;
+        let mut ends = std::mem::take(&mut self.list_end);
+        let mut lists = std::mem::take(&mut self.lists);
+        ends.resize(n, 0);
+        lists.resize_with(n.div_ceil(LIST_BLOCK), Vec::new);
+        lists.par_iter_mut().zip(ends.par_chunks_mut(LIST_BLOCK)).enumerate().for_each(
+            |(k, (list, ends))| {
+                list.clear();
+                for (i, end) in ends.iter_mut().enumerate() {
+                    let a = k * LIST_BLOCK + i;
+                    self.scan_cells(a, x, y, range, |b, code, _, _, _| list.push(b as u32 | code));
+                    *end = list.len() as u32;
+                }
+            },
+        );
+        self.list_end = ends;
+        self.lists = lists;
+    }
+
+    /// Calls `f(b, rx, ry, r2)` for every particle b within `radius` (at most the grid's range
     /// minus the skin) of particle a, b != a, where (rx, ry) = r_a - r_b (minimum image) and
-    /// r2 = rx^2 + ry^2. Positions are the current ones; cells are those of the last sort.
+    /// r2 = rx^2 + ry^2, walking a's list from [`Self::build_lists`]. Positions are the current
+    /// ones, not wrapped into the period since the last sort; each entry carries its image
+    /// shift, so the loop has no branch but the distance test.
     #[inline(always)]
     pub fn for_each_neighbour<F: FnMut(usize, f64, f64, f64)>(
         &self,
@@ -205,32 +338,16 @@ impl CellGrid {
     ) {
         let (xa, ya) = (x[a], y[a]);
         let r2max = radius * radius;
-        let nxc = self.ax.cells;
-        let c = self.cell[a] as usize;
-        let (cx, cy) = (c % nxc, c / nxc);
-        let (cys, ny) = self.ay.around(cy);
-        // Cells of one row are contiguous: visit cx-1..=cx+1 as one range, or two at a
-        // periodic seam.
-        let (ranges, nr) = if cx >= 1 && cx + 1 < nxc {
-            ([(cx - 1, cx + 2), (0, 0)], 1)
-        } else if self.ax.periodic && nxc >= 3 {
-            if cx == 0 { ([(0, 2), (nxc - 1, nxc)], 2) } else { ([(nxc - 2, nxc), (0, 1)], 2) }
-        } else {
-            ([(cx.saturating_sub(1), (cx + 2).min(nxc)), (0, 0)], 1)
-        };
-        for &cy in &cys[..ny] {
-            let row = cy * nxc;
-            for &(c0, c1) in &ranges[..nr] {
-                let (s, e) = (self.start[row + c0] as usize, self.start[row + c1] as usize);
-                for (k, (&xb, &yb)) in x[s..e].iter().zip(&y[s..e]).enumerate() {
-                    let rx = self.ax.delta(xa - xb);
-                    let ry = self.ay.delta(ya - yb);
-                    let r2 = rx * rx + ry * ry;
-                    let b = s + k;
-                    if r2 < r2max && b != a {
-                        f(b, rx, ry, r2);
-                    }
-                }
+        let (sx, sy) = (self.ax.shifts(), self.ay.shifts());
+        let list = &self.lists[a / LIST_BLOCK];
+        let s = if a.is_multiple_of(LIST_BLOCK) { 0 } else { self.list_end[a - 1] as usize };
+        for &entry in &list[s..self.list_end[a] as usize] {
+            let b = (entry & 0x0fff_ffff) as usize;
+            let rx = xa + sx[((entry >> 28) & 3) as usize] - x[b];
+            let ry = ya + sy[(entry >> 30) as usize] - y[b];
+            let r2 = rx * rx + ry * ry;
+            if r2 < r2max {
+                f(b, rx, ry, r2);
             }
         }
     }
@@ -252,13 +369,15 @@ mod tests {
         let x: Vec<f64> = (0..n).map(|_| rnd()).collect();
         let y: Vec<f64> = (0..n).map(|_| 2.0 * rnd()).collect();
         let radius = 0.13;
-        for periodic in [false, true] {
+        for (periodic, py) in [(false, false), (true, false), (true, true)] {
             let ax = Axis::new(0.0, 1.0, radius, periodic);
-            let ay = Axis::new(0.0, 2.0, radius, false);
+            let ay = Axis::new(0.0, 2.0, radius, py);
             let mut g = CellGrid::new(ax, ay);
+            g.set_range(radius);
             let order = g.sort(&x, &y).to_vec();
             let x: Vec<f64> = order.iter().map(|&o| x[o as usize]).collect();
             let y: Vec<f64> = order.iter().map(|&o| y[o as usize]).collect();
+            g.build_lists(&x, &y);
             for a in 0..n {
                 let mut found = Vec::new();
                 g.for_each_neighbour(a, &x, &y, radius, |b, _, _, _| found.push(b));
@@ -266,12 +385,12 @@ mod tests {
                 let mut want: Vec<usize> = (0..n)
                     .filter(|&b| {
                         let rx = ax.delta(x[a] - x[b]);
-                        let ry = y[a] - y[b];
+                        let ry = ay.delta(y[a] - y[b]);
                         b != a && rx * rx + ry * ry < radius * radius
                     })
                     .collect();
                 want.sort();
-                assert_eq!(found, want, "particle {a}, periodic {periodic}");
+                assert_eq!(found, want, "particle {a}, periodic {periodic} {py}");
             }
         }
     }

@@ -209,14 +209,15 @@ impl Solver {
         })
     }
 
-    /// Sorts the particles by cell (cells 2h + skin wide) so neighbours are close in memory
+    /// Sorts the particles by cell (for a range of 2h + skin) so neighbours are close in memory
     /// and the grid serves every stage of the step.
     fn sort_by_cell(&mut self) {
         let t0 = std::time::Instant::now();
         self.skin_used = self.skin;
-        self.grid.set_cell_size(self.model.kernel.support() + self.skin);
+        self.grid.set_range(self.model.kernel.support() + self.skin);
         let order = self.grid.sort(&self.parts.x, &self.parts.y);
         self.parts.permute(order, &mut self.scratch);
+        self.grid.build_lists(&self.parts.x, &self.parts.y);
         self.work.time_neighbours += t0.elapsed().as_secs_f64();
     }
 
@@ -238,10 +239,10 @@ impl Solver {
         self.work.particle_updates += self.parts.kind.iter().filter(|&&k| k == Kind::Fluid).count() as u64;
     }
 
-    /// Writes state `s` into the fluid particles (positions wrapped where periodic, pressure
-    /// from the equation of state).
+    /// Writes state `s` into the fluid particles (pressure from the equation of state).
+    /// Positions are wrapped into the period only at the end of a step (the grid's image
+    /// shifts assume positions continuous since the last sort).
     fn store(&mut self, states: &[State]) {
-        let (ax, ay) = (self.grid.ax, self.grid.ay);
         let (rho0, c0) = (self.model.rho0, self.model.c0);
         let p = &mut self.parts;
         (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &mut p.rho, &mut p.p, &p.kind, states)
@@ -249,8 +250,8 @@ impl Solver {
             .with_min_len(1024)
             .for_each(|(x, y, u, v, rho, pr, k, s)| {
                 if *k == Kind::Fluid {
-                    *x = ax.wrap(s[0]);
-                    *y = ay.wrap(s[1]);
+                    *x = s[0];
+                    *y = s[1];
                     *u = s[2];
                     *v = s[3];
                     *rho = s[4];
@@ -361,20 +362,33 @@ impl Solver {
             equations::volumes(&self.model, &self.parts, &mut self.vol);
             let mach = v_max / self.model.c0;
             equations::shifting(&self.model, &self.parts, &self.vol, &self.grid, self.dx, mach, &mut shift);
-            let (ax, ay) = (self.grid.ax, self.grid.ay);
             let p = &mut self.parts;
             (&mut p.x, &mut p.y, &shift).into_par_iter().with_min_len(1024).for_each(|(x, y, d)| {
-                *x = ax.wrap(*x + d[0]);
-                *y = ay.wrap(*y + d[1]);
+                *x += d[0];
+                *y += d[1];
             });
             self.shift = shift;
             self.work.time_sums += t1.elapsed().as_secs_f64();
         }
+        self.wrap_positions();
         self.work.time_integrate += int_time;
         self.t += dt;
         self.dt = dt;
         self.step += 1;
         self.check()
+    }
+
+    /// Wraps fluid positions into the period (periodic axes only).
+    fn wrap_positions(&mut self) {
+        let (ax, ay) = (self.grid.ax, self.grid.ay);
+        if !(ax.periodic || ay.periodic) {
+            return;
+        }
+        let p = &mut self.parts;
+        (&mut p.x, &mut p.y).into_par_iter().with_min_len(4096).for_each(|(x, y)| {
+            *x = ax.wrap(*x);
+            *y = ay.wrap(*y);
+        });
     }
 
     /// New states `f(s0, ds/dt)` from the saved states and the current rates, into `out`
