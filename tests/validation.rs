@@ -121,10 +121,19 @@ fn dam_break_runs_clean() {
     assert!(rep.summary.sim_time >= sc.time.t_end - 1e-12);
 }
 
+/// At a / 80 the top corner of the column slides down the back wall in tension; before walls
+/// stopped pulling on fluid in tension (p_a < 0) a particle crossed the wall line at t = 0.055 s.
+#[test]
+fn dam_break_fine_resolution_stays_out_of_walls() {
+    let (_, rep) = run("dam-break", &["resolution.dx=0.003125", "time.t_end=0.07"]);
+    assert_eq!(rep.summary.particles_fluid_final, rep.series[0].n_fluid);
+}
+
 /// Martin & Moyce (1952): the surge front within 5 % up to the wall (issue 2). Not met yet:
 /// the front runs 9-16 % behind the measurements for T > 0.9 (with T = t sqrt(2 g / a)),
-/// whatever the viscosity, density diffusion or tensile switch; the time scaling of the
-/// tabulated data and the front's slowness are open questions of issue 2.
+/// whatever the viscosity, density diffusion, tensile switch or integrator, and converged in
+/// dx (Z at T = 1.93: 2.51, 2.56, 2.58 at a / 20, 40, 80; the data say 3.00). The time
+/// scaling of the tabulated data and the front's slowness are open questions of issue 2.
 #[test]
 #[ignore = "surge front 9-16 % behind Martin & Moyce; open in issue 2"]
 fn dam_break_front_matches_martin_moyce() {

@@ -273,7 +273,9 @@ fn rates_impl(
                 let grad_b = if with_gradient { [aux[b][0], aux[b][1]] } else { [0.0; 2] };
                 diff -= psi(rho_a, parts.rho[b], grad_a, grad_b, [rx, ry]) * fvol;
             }
-            let pab = pressure_pair(pa, parts.p[b], tensile);
+            // A wall pushes but never pulls: a fluid particle in tension (p_a < 0, at a free
+            // surface sliding down a wall) would otherwise be drawn through it.
+            let pab = if fluid_b { pressure_pair(pa, parts.p[b], tensile) } else { pa.max(0.0) + parts.p[b] };
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
             if fluid_b || parts.no_slip[b] {
