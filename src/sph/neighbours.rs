@@ -313,7 +313,14 @@ impl CellGrid {
                 list.clear();
                 for (i, end) in ends.iter_mut().enumerate() {
                     let a = k * LIST_BLOCK + i;
-                    self.scan_cells(a, x, y, range, |b, code, _, _, _| list.push(b as u32 | code));
+                    self.scan_cells(a, x, y, range, |b, code, _, _, _| {
+                        // Grow by an eighth, not by doubling: the lists are a third of the
+                        // solver's memory and their capacity is kept between steps.
+                        if list.len() == list.capacity() {
+                            list.reserve_exact(list.len() / 8 + 64);
+                        }
+                        list.push(b as u32 | code);
+                    });
                     *end = list.len() as u32;
                 }
             },

@@ -89,14 +89,15 @@ impl Particles {
 
     /// A copy of the state at time `t`, rows sorted by id.
     pub fn snapshot(&self, t: f64, step: u64) -> Snapshot {
-        let mut idx: Vec<usize> = (0..self.len()).collect();
-        idx.sort_unstable_by_key(|&i| self.id[i]);
-        let pick = |f: &Vec<f64>| idx.iter().map(|&i| f[i]).collect::<Vec<f64>>();
+        // u32 indices: the sort order is the one transient of a snapshot besides its copy.
+        let mut idx: Vec<u32> = (0..self.len() as u32).collect();
+        idx.sort_unstable_by_key(|&i| self.id[i as usize]);
+        let pick = |f: &Vec<f64>| idx.iter().map(|&i| f[i as usize]).collect::<Vec<f64>>();
         Snapshot {
             t,
             step,
-            id: idx.iter().map(|&i| self.id[i]).collect(),
-            kind: idx.iter().map(|&i| self.kind[i]).collect(),
+            id: idx.iter().map(|&i| self.id[i as usize]).collect(),
+            kind: idx.iter().map(|&i| self.kind[i as usize]).collect(),
             x: pick(&self.x),
             y: pick(&self.y),
             u: pick(&self.u),

@@ -71,7 +71,6 @@ pub struct Solver {
     rates: Vec<[f64; 3]>,
     s0: Vec<State>,
     acc: Vec<State>,
-    next: Vec<State>,
     scratch: PermuteScratch,
     shift: Vec<[f64; 2]>,
     shifting: bool,
@@ -136,7 +135,6 @@ impl Solver {
             rates: Vec::new(),
             s0: Vec::new(),
             acc: Vec::new(),
-            next: Vec::new(),
             scratch: PermuteScratch::default(),
             shift: Vec::new(),
             shifting: scene.physics.shifting,
@@ -239,22 +237,19 @@ impl Solver {
         self.work.particle_updates += self.parts.kind.iter().filter(|&&k| k == Kind::Fluid).count() as u64;
     }
 
-    /// Writes state `s` into the fluid particles (pressure from the equation of state).
-    /// Positions are wrapped into the period only at the end of a step (the grid's image
-    /// shifts assume positions continuous since the last sort).
-    fn store(&mut self, states: &[State]) {
-        let (rho0, c0) = (self.model.rho0, self.model.c0);
-        let p = &mut self.parts;
-        (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &mut p.rho, &mut p.p, &p.kind, states)
+    /// Replaces each fluid particle's state s by `f(i, s)` in place (pressure from the
+    /// equation of state). Positions are wrapped into the period only at the end of a step
+    /// (the neighbour lists' image shifts assume positions continuous since the last sort).
+    fn update(parts: &mut Particles, rho0: f64, c0: f64, f: impl Fn(usize, &State) -> State + Sync) {
+        let p = parts;
+        (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &mut p.rho, &mut p.p, &p.kind)
             .into_par_iter()
+            .enumerate()
             .with_min_len(1024)
-            .for_each(|(x, y, u, v, rho, pr, k, s)| {
+            .for_each(|(i, (x, y, u, v, rho, pr, k))| {
                 if *k == Kind::Fluid {
-                    *x = s[0];
-                    *y = s[1];
-                    *u = s[2];
-                    *v = s[3];
-                    *rho = s[4];
+                    let s = f(i, &[*x, *y, *u, *v, *rho]);
+                    [*x, *y, *u, *v, *rho] = s;
                     *pr = equations::pressure(s[4], rho0, c0);
                 }
             });
@@ -343,13 +338,10 @@ impl Solver {
                         let c = integrator::RK4_NODES[i + 1] * dt;
                         self.stage_and_store(|s0, k| integrator::axpy(s0, c, k));
                     } else {
-                        let mut next = std::mem::take(&mut self.next);
-                        next.clear();
-                        next.par_extend(
-                            self.s0.par_iter().zip(&self.acc).map(|(s0, a)| integrator::axpy(s0, dt, a)),
-                        );
-                        self.store(&next);
-                        self.next = next;
+                        let (s0, acc) = (&self.s0, &self.acc);
+                        Self::update(&mut self.parts, self.model.rho0, self.model.c0, |i, _| {
+                            integrator::axpy(&s0[i], dt, &acc[i])
+                        });
                     }
                     int_time += t1.elapsed().as_secs_f64();
                 }
@@ -391,22 +383,13 @@ impl Solver {
         });
     }
 
-    /// New states `f(s0, ds/dt)` from the saved states and the current rates, into `out`
-    /// (a reused buffer: the step loop does not allocate).
-    fn stage(&self, out: &mut Vec<State>, f: impl Fn(&State, &State) -> State + Sync) {
-        let p = &self.parts;
-        out.resize(self.s0.len(), [0.0; 5]);
-        out.par_iter_mut().zip(&self.s0).enumerate().with_min_len(1024).for_each(|(i, (o, s0))| {
-            *o = f(s0, &integrator::derivative(&Self::state_of(p, i), &self.rates[i]));
-        });
-    }
-
-    /// Runs [`Self::stage`] and stores the result in the particles.
+    /// Moves every fluid particle to `f(s0, ds/dt)`, from its saved state and the current
+    /// rates, in place (the step loop neither allocates nor copies states).
     fn stage_and_store(&mut self, f: impl Fn(&State, &State) -> State + Sync) {
-        let mut next = std::mem::take(&mut self.next);
-        self.stage(&mut next, f);
-        self.store(&next);
-        self.next = next;
+        let (s0, rates) = (&self.s0, &self.rates);
+        Self::update(&mut self.parts, self.model.rho0, self.model.c0, |i, cur| {
+            f(&s0[i], &integrator::derivative(cur, &rates[i]))
+        });
     }
 
     /// Advances to `t_end` (or until unstable).
