@@ -16,6 +16,11 @@ fn one_and_two_threads_give_identical_snapshots() {
     let a = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 1);
     let b = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 2);
     assert_eq!(a, b);
+    // Inflow and outflow buffers: particles created and deleted.
+    let a = run_with_threads("open-channel", &["time.t_end=0.3"], 1);
+    let b = run_with_threads("open-channel", &["time.t_end=0.3"], 2);
+    assert!(a.kind.iter().any(|k| *k == jetsph::sph::Kind::Inflow));
+    assert_eq!(a, b);
     // Periodic boundaries and particle shifting.
     let a = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 1);
     let b = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 2);

@@ -50,6 +50,12 @@ pub fn surge_front(s: &Snapshot, dx: f64) -> f64 {
     fluid(s).map(|i| s.x[i]).fold(f64::NEG_INFINITY, f64::max) + 0.5 * dx
 }
 
+/// Free-surface level over `[x0, x1)`: the highest fluid particle there plus dx/2.
+pub fn surface_level(s: &Snapshot, x0: f64, x1: f64, dx: f64) -> f64 {
+    fluid(s).filter(|&i| s.x[i] >= x0 && s.x[i] < x1).map(|i| s.y[i]).fold(f64::NEG_INFINITY, f64::max)
+        + 0.5 * dx
+}
+
 /// Martin & Moyce (1952), the 2:1 column's surge front: (T, Z) pairs (assets/).
 pub fn martin_moyce() -> Vec<(f64, f64)> {
     include_str!("../../assets/martin-moyce-1952-surge-front.csv")

@@ -1,4 +1,4 @@
-//! Scenes compiled into the binary, so `jetsph --case NAME` works from any directory.
+//! Scenes compiled into the binary, so `jetsph NAME` works from any directory.
 
 /// The built-in scenes: (name, TOML text). To add one, put `cases/NAME.toml` in the crate and a
 /// line here; the tests check that every entry parses and validates.
@@ -7,6 +7,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("poiseuille", include_str!("../../cases/poiseuille.toml")),
     ("taylor-green", include_str!("../../cases/taylor-green.toml")),
     ("dam-break", include_str!("../../cases/dam-break.toml")),
+    ("open-channel", include_str!("../../cases/open-channel.toml")),
 ];
 
 /// The scene run when no case is given.

@@ -25,6 +25,66 @@ pub struct Scene {
     /// Initial velocity/pressure field of the fluid.
     #[serde(default)]
     pub init: Init,
+    /// Inflow zones: buffers of particles that inject fluid through a segment of an open side.
+    #[serde(default)]
+    pub inflow: Vec<Inflow>,
+    /// Outflow zones: strips past a segment of an open side where fluid leaves the domain.
+    #[serde(default)]
+    pub outflow: Vec<Outflow>,
+}
+
+/// A side of the domain, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Edge {
+    Left,
+    Right,
+    Bottom,
+    Top,
+}
+
+/// An inflow zone (after Federico et al. 2012): a strip of buffer particles behind a segment
+/// of an open side, moving into the domain at the imposed velocity; each one that crosses the
+/// inlet line becomes fluid and is replaced one buffer length behind.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Inflow {
+    /// The open side the inlet lies on.
+    pub side: Edge,
+    /// `[from, to]`: the inlet segment, as coordinates along the side (m).
+    pub span: [f64; 2],
+    /// Inflow speed normal to the side, into the domain (m/s); the profile's mean.
+    pub velocity: f64,
+    #[serde(default)]
+    pub profile: Profile,
+    /// Time over which the velocity ramps up smoothly from zero (s); 0: none.
+    #[serde(default)]
+    pub ramp: f64,
+    /// Tracer C carried by the injected fluid (1: jet fluid, 0: ambient).
+    #[serde(default)]
+    pub tracer: f64,
+}
+
+/// An outflow zone: fluid crossing the outlet segment becomes outflow particles (velocity
+/// frozen, pressure imposed) that are deleted one buffer length past it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Outflow {
+    /// The open side the outlet lies on.
+    pub side: Edge,
+    /// `[from, to]` along the side (m); default: the whole side.
+    #[serde(default)]
+    pub span: Option<[f64; 2]>,
+}
+
+/// Velocity profile across an inlet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Profile {
+    #[default]
+    Uniform,
+    /// u(s) = 1.5 U (1 - (2 s / b - 1)^2) across the slot width b (mean U).
+    Parabolic,
 }
 
 /// The rectangular computational domain and what each of its four sides is.
@@ -56,6 +116,9 @@ pub enum Side {
     Periodic,
     /// Nothing: open air above a free surface. A particle crossing it has escaped.
     None,
+    /// Open: inflow and outflow zones lie on it; fluid leaving through it elsewhere is lost
+    /// (counted in mass_out).
+    Open,
 }
 
 impl Side {
@@ -241,6 +304,8 @@ pub enum InitFlow {
     /// Fluid at rest (hydrostatic pressure under a free surface).
     #[default]
     Rest,
+    /// Uniform velocity (u0, 0) (hydrostatic pressure under a free surface): a channel flow.
+    Uniform,
     /// Taylor-Green vortex on the domain: u = u0 sin(kx) cos(ky), v = -u0 cos(kx) sin(ky),
     /// k = 2 pi / L, p = rho0 u0^2 / 4 (cos 2kx + cos 2ky).
     TaylorGreen,

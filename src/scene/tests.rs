@@ -146,9 +146,9 @@ fn wrong_types_and_variants() {
     let e = err(set("dam-break", &["time.integrator=rk5"]));
     assert_eq!(e.field, "time.integrator");
     assert!(e.message.contains("symplectic") && e.message.contains("rk4"), "{e}");
-    let e = err(set("dam-break", &["domain.top=open"]));
+    let e = err(set("dam-break", &["domain.top=opne"]));
     assert_eq!(e.field, "domain.top");
-    for v in ["no-slip", "free-slip", "periodic", "none"] {
+    for v in ["no-slip", "free-slip", "periodic", "none", "open"] {
         assert!(e.message.contains(v), "{e}");
     }
     let e = err(set("dam-break", &["resolution.dx=fine"]));

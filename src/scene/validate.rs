@@ -28,6 +28,7 @@ fn side_name(s: Side) -> &'static str {
         Side::FreeSlip => "free-slip",
         Side::Periodic => "periodic",
         Side::None => "none",
+        Side::Open => "open",
     }
 }
 
@@ -101,7 +102,8 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
         }
     }
     let need = layers_needed(dx, support);
-    let any_wall = [d.left, d.right, d.bottom, d.top].into_iter().any(Side::is_wall);
+    // Wall layers are also the buffer layers of open sides.
+    let any_wall = [d.left, d.right, d.bottom, d.top].into_iter().any(|s| s.is_wall() || s == Side::Open);
     if let Some(n) = d.wall_layers
         && any_wall
         && (n as f64) * dx < support * (1.0 - REL_TOL)
@@ -109,11 +111,12 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
         bad(
             "domain.wall_layers",
             format!(
-                "walls must be at least the kernel support 2h = {support} m deep: need >= {need} \
-                 layers of dx = {dx} m (got {n})"
+                "walls and buffers must be at least the kernel support 2h = {support} m deep: \
+                 need >= {need} layers of dx = {dx} m (got {n})"
             ),
         )?;
     }
+    validate_zones(scene)?;
     if scene.physics.free_surface && d.top != Side::None {
         bad(
             "domain.top",
@@ -235,6 +238,74 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     }
     if !scene.init.u0.is_finite() {
         bad("init.u0", format!("must be finite (got {})", scene.init.u0))?;
+    }
+    Ok(())
+}
+
+/// Inflow and outflow zones: on an open side, inside it, not overlapping, inflow into the domain.
+fn validate_zones(scene: &Scene) -> Result<(), Invalid> {
+    use crate::scene::Edge;
+    let d = &scene.domain;
+    let dx = scene.resolution.dx;
+    let side_of = |e: Edge| match e {
+        Edge::Left => (d.left, d.y),
+        Edge::Right => (d.right, d.y),
+        Edge::Bottom => (d.bottom, d.x),
+        Edge::Top => (d.top, d.x),
+    };
+    let mut segments: Vec<(Edge, [f64; 2], String)> = Vec::new();
+    let zones = scene.inflow.iter().enumerate().map(|(i, z)| (format!("inflow[{i}]"), z.side, z.span)).chain(
+        scene
+            .outflow
+            .iter()
+            .enumerate()
+            .map(|(i, z)| (format!("outflow[{i}]"), z.side, z.span.unwrap_or(side_of(z.side).1))),
+    );
+    for (name, edge, span) in zones {
+        let (side, extent) = side_of(edge);
+        if side != Side::Open {
+            bad(
+                &format!("{name}.side"),
+                format!("the {edge:?} side must be \"open\" to hold a zone (got \"{}\")", side_name(side))
+                    .to_lowercase(),
+            )?;
+        }
+        let tol = 0.5 * dx;
+        if !(span[0].is_finite() && span[1].is_finite()) || span[1] - span[0] < dx {
+            bad(
+                &format!("{name}.span"),
+                format!("must be [from, to] with to - from >= dx = {dx} m (got {span:?})"),
+            )?;
+        }
+        if span[0] < extent[0] - tol || span[1] > extent[1] + tol {
+            bad(
+                &format!("{name}.span"),
+                format!("must lie on the side, within [{}, {}] m (got {span:?})", extent[0], extent[1]),
+            )?;
+        }
+        if let Some((_, _, other)) =
+            segments.iter().find(|(e, s, _)| *e == edge && s[0] < span[1] - tol && span[0] < s[1] - tol)
+        {
+            bad(&format!("{name}.span"), format!("overlaps {other} on the same side"))?;
+        }
+        segments.push((edge, span, name));
+    }
+    for (i, z) in scene.inflow.iter().enumerate() {
+        if !(z.velocity.is_finite() && z.velocity > 0.0) {
+            bad(
+                &format!("inflow[{i}].velocity"),
+                format!(
+                    "must be > 0 m/s: the inflow points into the domain, normal to its side (got {})",
+                    z.velocity
+                ),
+            )?;
+        }
+        if !(0.0..=1.0).contains(&z.tracer) {
+            bad(&format!("inflow[{i}].tracer"), format!("must be in [0, 1] (got {})", z.tracer))?;
+        }
+        if !(z.ramp.is_finite() && z.ramp >= 0.0) {
+            bad(&format!("inflow[{i}].ramp"), format!("must be >= 0 s (got {})", z.ramp))?;
+        }
     }
     Ok(())
 }

@@ -4,6 +4,7 @@ pub mod equations;
 pub mod integrator;
 pub mod kernel;
 pub mod neighbours;
+pub mod open_boundary;
 pub mod particles;
 pub mod setup;
 pub mod snapshot;

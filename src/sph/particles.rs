@@ -19,6 +19,8 @@ pub struct Particles {
     /// Wall particles only: true where the wall is no-slip.
     pub no_slip: Vec<bool>,
     pub id: Vec<u64>,
+    /// The id the next particle created gets (ids are never reused).
+    pub next_id: u64,
 }
 
 /// One particle's initial values, for building a [`Particles`].
@@ -47,7 +49,8 @@ impl Particles {
 
     /// Appends a particle with the next id.
     pub fn push(&mut self, q: ParticleInit) {
-        let id = self.id.last().map_or(0, |i| i + 1);
+        let id = self.next_id;
+        self.next_id += 1;
         self.x.push(q.x);
         self.y.push(q.y);
         self.u.push(q.u);
@@ -59,6 +62,29 @@ impl Particles {
         self.kind.push(q.kind);
         self.no_slip.push(q.no_slip);
         self.id.push(id);
+    }
+
+    /// Keeps the particles whose `keep` flag is true, in their order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().expect("one flag a particle"));
+        }
+        for f in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.u,
+            &mut self.v,
+            &mut self.rho,
+            &mut self.p,
+            &mut self.mass,
+            &mut self.tracer,
+        ] {
+            filter(f, keep);
+        }
+        filter(&mut self.kind, keep);
+        filter(&mut self.no_slip, keep);
+        filter(&mut self.id, keep);
     }
 
     /// Number of fluid particles.

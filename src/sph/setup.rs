@@ -7,6 +7,7 @@
 use std::f64::consts::PI;
 
 use super::equations::{density, pressure};
+use super::open_boundary;
 use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;
 use crate::scene::{InitFlow, Scene, Side};
@@ -55,8 +56,10 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
     let dx = scene.resolution.dx;
     let rho0 = scene.fluid.rho0;
     let layers = wall_layers(scene);
-    let xs = axis_points(d.x[0], d.x[1], dx, d.left.is_wall(), d.right.is_wall(), layers);
-    let ys = axis_points(d.y[0], d.y[1], dx, d.bottom.is_wall(), d.top.is_wall(), layers);
+    // The lattice reaches `layers` beyond walls (dummy particles) and open sides (buffers).
+    let ext = |s: Side| s.is_wall() || s == Side::Open;
+    let xs = axis_points(d.x[0], d.x[1], dx, ext(d.left), ext(d.right), layers);
+    let ys = axis_points(d.y[0], d.y[1], dx, ext(d.bottom), ext(d.top), layers);
     let mut parts = Particles::default();
 
     // Fluid: lattice points inside a block (blocks snap to the lattice).
@@ -80,6 +83,12 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
                         // p = rho0 c0^2 (exp(g (y_top - y) / c0^2) - 1) ~ rho0 g (y_top - y).
                         // (The linearised p = rho0 g (y_top - y) leaves the bed 1 % short of
                         // support at g H / c0^2 = 0.01.)
+                        p = rho0 * c0 * c0 * ((-g[1]) * (block.y[1] - y) / (c0 * c0)).exp_m1();
+                    }
+                }
+                InitFlow::Uniform => {
+                    u = scene.init.u0;
+                    if scene.physics.free_surface {
                         p = rho0 * c0 * c0 * ((-g[1]) * (block.y[1] - y) / (c0 * c0)).exp_m1();
                     }
                 }
@@ -109,24 +118,18 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
         }
     }
 
-    // Walls: lattice points outside the interior. A corner is no-slip if either side is.
-    let side_of = |x: f64, y: f64| -> bool {
-        let mut no_slip = false;
-        let mut any = false;
-        for (out, side) in
-            [(x < d.x[0], d.left), (x > d.x[1], d.right), (y < d.y[0], d.bottom), (y > d.y[1], d.top)]
-        {
-            if out {
-                any = true;
-                no_slip |= side == Side::NoSlip;
-            }
-        }
-        debug_assert!(any);
-        no_slip
+    // Walls: lattice points beyond a wall side (under or over a buffer too). A corner is
+    // no-slip if either of its sides is.
+    let beyond = |x: f64, y: f64| {
+        [(x < d.x[0], d.left), (x > d.x[1], d.right), (y < d.y[0], d.bottom), (y > d.y[1], d.top)]
     };
     for &(y, yin) in &ys {
         for &(x, xin) in &xs {
             if xin && yin {
+                continue;
+            }
+            let sides = beyond(x, y);
+            if !sides.iter().any(|(out, s)| *out && s.is_wall()) {
                 continue;
             }
             parts.push(ParticleInit {
@@ -139,9 +142,73 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
                 mass: rho0 * dx * dx,
                 tracer: 0.0,
                 kind: Kind::Wall,
-                no_slip: side_of(x, y),
+                no_slip: sides.iter().any(|(out, s)| *out && *s == Side::NoSlip),
             });
         }
     }
+
+    // Buffers: the lattice points of each zone's strip. Inflow strips are full; an outflow
+    // strip holds the continuation of the initial fluid (points whose mirror image across the
+    // outlet is fluid), moving with the initial flow.
+    let imposed = imposed_pressure(scene, c0);
+    let depth_l = layers as f64 * dx;
+    for z in open_boundary::zones(scene, depth_l) {
+        let (_, _, _, extent) = open_boundary::frame(scene, z.edge);
+        let n_tau = ((extent[1] - extent[0]) / dx).round() as usize;
+        for k in 0..layers {
+            let s_k = -(k as f64 + 0.5) * dx;
+            for j in 0..n_tau {
+                let tau = extent[0] + (j as f64 + 0.5) * dx;
+                if !z.covers(tau) {
+                    continue;
+                }
+                let at = |s: f64| {
+                    (
+                        z.origin[0] + s * z.normal[0] + tau * z.tangent[0],
+                        z.origin[1] + s * z.normal[1] + tau * z.tangent[1],
+                    )
+                };
+                let (x, y) = at(s_k);
+                if z.inflow {
+                    parts.push(open_boundary::inflow_particle(&z, x, y, 0.0, dx, &imposed));
+                } else {
+                    let (mx, my) = at(-s_k);
+                    let in_fluid = scene
+                        .fluid
+                        .blocks
+                        .iter()
+                        .any(|b| mx > b.x[0] && mx < b.x[1] && my > b.y[0] && my < b.y[1]);
+                    if !in_fluid {
+                        continue;
+                    }
+                    let u = if scene.init.flow == InitFlow::Uniform { scene.init.u0 } else { 0.0 };
+                    let (p, rho) = imposed.at(y);
+                    parts.push(ParticleInit {
+                        x,
+                        y,
+                        u,
+                        v: 0.0,
+                        rho,
+                        p,
+                        mass: rho * dx * dx,
+                        tracer: 0.0,
+                        kind: Kind::Outflow,
+                        no_slip: false,
+                    });
+                }
+            }
+        }
+    }
     parts
+}
+
+/// The pressure imposed on buffer particles: hydrostatic under the free surface (at the top
+/// of the deepest fluid block) where the scene has one, else ambient.
+pub fn imposed_pressure(scene: &Scene, c0: f64) -> open_boundary::ImposedPressure {
+    let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+    open_boundary::ImposedPressure {
+        rho0: scene.fluid.rho0,
+        c0,
+        hydrostatic: scene.physics.free_surface.then(|| (g, scene.domain.y[0] + depth(scene))),
+    }
 }

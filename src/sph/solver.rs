@@ -7,6 +7,7 @@ use super::equations::{self, Model, Viscosity};
 use super::integrator::{self, State};
 use super::kernel::Kernel;
 use super::neighbours::{Axis, CellGrid};
+use super::open_boundary;
 use super::particles::{Particles, PermuteScratch};
 use super::setup;
 use super::snapshot::{Kind, Snapshot};
@@ -75,6 +76,9 @@ pub struct Solver {
     shift: Vec<[f64; 2]>,
     shifting: bool,
     dx: f64,
+    zones: Vec<open_boundary::Zone>,
+    open_sides: Vec<open_boundary::Side>,
+    imposed: open_boundary::ImposedPressure,
 }
 
 impl Solver {
@@ -107,6 +111,7 @@ impl Solver {
             let ext = |s: Side| match s {
                 Side::NoSlip | Side::FreeSlip => layers,
                 Side::None => 2.0 * h,
+                Side::Open => layers + 2.0 * h,
                 Side::Periodic => 0.0,
             };
             Axis::new(min - ext(lo), max + ext(hi), kernel.support(), periodic)
@@ -139,6 +144,9 @@ impl Solver {
             shift: Vec::new(),
             shifting: scene.physics.shifting,
             dx: res.dx,
+            zones: open_boundary::zones(scene, layers),
+            open_sides: open_boundary::open_sides(scene),
+            imposed: setup::imposed_pressure(scene, c0),
         }
     }
 
@@ -265,7 +273,7 @@ impl Solver {
         (0..p.len())
             .into_par_iter()
             .with_min_len(4096)
-            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .filter(|&i| p.kind[i] != Kind::Wall)
             .map(|i| {
                 let r = &self.rates[i];
                 (p.u[i].hypot(p.v[i]), r[0].hypot(r[1]))
@@ -367,7 +375,21 @@ impl Solver {
         self.t += dt;
         self.dt = dt;
         self.step += 1;
-        self.check()
+        self.check()?;
+        if !self.zones.is_empty() || !self.open_sides.is_empty() {
+            let ex = open_boundary::exchange(
+                &mut self.parts,
+                &self.zones,
+                &self.open_sides,
+                self.t,
+                dt,
+                self.dx,
+                &self.imposed,
+            );
+            self.mass_in += ex.mass_in;
+            self.mass_out += ex.mass_out;
+        }
+        Ok(())
     }
 
     /// Wraps fluid positions into the period (periodic axes only).
@@ -409,6 +431,8 @@ impl Solver {
             ((self.domain.0[0], self.domain.0[1]), (self.domain.1[0], self.domain.1[1]));
         let [left, right, bottom, top] = self.sides;
         let (s0, skin) = (&self.s0, self.skin_used);
+        // Leaving through a periodic side re-enters; through an open one is the zones' business.
+        let closed = |s: Side| !matches!(s, Side::Periodic | Side::Open);
         let bad = (0..p.len())
             .into_par_iter()
             .with_min_len(4096)
@@ -432,10 +456,10 @@ impl Solver {
                 } else if moved > 0.5 * skin {
                     format!("{}: moved {moved:.3e} m in one step, beyond the neighbour skin", at())
                 } else if let Some(side) = [
-                    (x < x0 && left != Side::Periodic, "left"),
-                    (x > x1 && right != Side::Periodic, "right"),
-                    (y < y0 && bottom != Side::Periodic, "bottom"),
-                    (y > y1 && top != Side::Periodic, "top"),
+                    (x < x0 && closed(left), "left"),
+                    (x > x1 && closed(right), "right"),
+                    (y < y0 && closed(bottom), "bottom"),
+                    (y > y1 && closed(top), "top"),
                 ]
                 .iter()
                 .find(|c| c.0)

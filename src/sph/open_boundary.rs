@@ -1,0 +1,365 @@
+//! Inflow and outflow zones of buffer particles (after Federico et al. 2012; physics.md
+//! section 6).
+//!
+//! A zone lies on an open side of the domain, over a segment `span` of it, and reaches one
+//! buffer length L (at least the kernel support) outside. In the zone's frame, s is the
+//! distance from the side line into the domain and tau the coordinate along the side.
+//!
+//! - Inflow particles move at the imposed velocity, with the imposed pressure (hydrostatic
+//!   under a free surface, else ambient) and the density of the equation of state. One that
+//!   reaches s >= 0 becomes fluid (mass in) and is replaced at s - L, so the buffer never thins.
+//! - A fluid particle that crosses an outlet (s < 0 within its span) becomes an outflow
+//!   particle: velocity frozen, pressure imposed; it is deleted past s = -L (mass out), or turns
+//!   back into fluid if it returns (s >= 0), so backflow leaves no void.
+//! - A fluid particle leaving through an open side outside every outlet is deleted (mass out).
+//!
+//! Buffer particles take part in the fluid's sums but are not integrated by its equations.
+
+use super::equations::density;
+use super::particles::{ParticleInit, Particles};
+use super::snapshot::Kind;
+use crate::scene::{Edge, Profile, Scene};
+
+/// One zone, in its side's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Zone {
+    pub inflow: bool,
+    pub edge: Edge,
+    /// A point of the side line, and the unit vectors into the domain (n) and along it (t).
+    pub origin: [f64; 2],
+    pub normal: [f64; 2],
+    pub tangent: [f64; 2],
+    /// `[from, to]` along the side.
+    pub span: [f64; 2],
+    /// Buffer length L (m).
+    pub depth: f64,
+    pub velocity: f64,
+    pub profile: Profile,
+    pub ramp: f64,
+    pub tracer: f64,
+}
+
+/// The frame of a side: origin, inward normal, tangent, and the side's extent along it.
+pub fn frame(scene: &Scene, edge: Edge) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
+    let d = &scene.domain;
+    match edge {
+        Edge::Left => ([d.x[0], 0.0], [1.0, 0.0], [0.0, 1.0], d.y),
+        Edge::Right => ([d.x[1], 0.0], [-1.0, 0.0], [0.0, 1.0], d.y),
+        Edge::Bottom => ([0.0, d.y[0]], [0.0, 1.0], [1.0, 0.0], d.x),
+        Edge::Top => ([0.0, d.y[1]], [0.0, -1.0], [1.0, 0.0], d.x),
+    }
+}
+
+/// The zones of a scene, buffers `depth` long.
+pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
+    let mut out = Vec::new();
+    for z in &scene.inflow {
+        let (origin, normal, tangent, _) = frame(scene, z.side);
+        out.push(Zone {
+            inflow: true,
+            edge: z.side,
+            origin,
+            normal,
+            tangent,
+            span: z.span,
+            depth,
+            velocity: z.velocity,
+            profile: z.profile,
+            ramp: z.ramp,
+            tracer: z.tracer,
+        });
+    }
+    for z in &scene.outflow {
+        let (origin, normal, tangent, extent) = frame(scene, z.side);
+        out.push(Zone {
+            inflow: false,
+            edge: z.side,
+            origin,
+            normal,
+            tangent,
+            span: z.span.unwrap_or(extent),
+            depth,
+            velocity: 0.0,
+            profile: Profile::Uniform,
+            ramp: 0.0,
+            tracer: 0.0,
+        });
+    }
+    out
+}
+
+impl Zone {
+    /// (s, tau) of a point: distance into the domain from the side line, position along it.
+    #[inline]
+    pub fn coords(&self, x: f64, y: f64) -> (f64, f64) {
+        let (rx, ry) = (x - self.origin[0], y - self.origin[1]);
+        (rx * self.normal[0] + ry * self.normal[1], rx * self.tangent[0] + ry * self.tangent[1])
+    }
+
+    /// True where tau lies on the zone's segment.
+    #[inline]
+    pub fn covers(&self, tau: f64) -> bool {
+        tau >= self.span[0] && tau < self.span[1]
+    }
+
+    /// True where the point is in the zone's buffer strip (-L <= s < 0, tau on the segment).
+    #[inline]
+    pub fn holds(&self, x: f64, y: f64) -> bool {
+        let (s, tau) = self.coords(x, y);
+        (-self.depth..0.0).contains(&s) && self.covers(tau)
+    }
+
+    /// The imposed inflow speed at time t and position tau: the profile times a smooth
+    /// ramp 0.5 (1 - cos(pi t / ramp)) while t < ramp.
+    pub fn speed(&self, t: f64, tau: f64) -> f64 {
+        let ramp = if self.ramp > 0.0 && t < self.ramp {
+            0.5 * (1.0 - (std::f64::consts::PI * t / self.ramp).cos())
+        } else {
+            1.0
+        };
+        let shape = match self.profile {
+            Profile::Uniform => 1.0,
+            Profile::Parabolic => {
+                let b = self.span[1] - self.span[0];
+                let e = 2.0 * (tau - self.span[0]) / b - 1.0;
+                1.5 * (1.0 - e * e)
+            }
+        };
+        self.velocity * ramp * shape
+    }
+}
+
+/// The imposed pressure and density at height y: hydrostatic under a free surface at `level`
+/// (the same exponential profile as the initial state), ambient (0) above it or without one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImposedPressure {
+    pub rho0: f64,
+    pub c0: f64,
+    /// |g| and the free-surface level, where the scene has a free surface.
+    pub hydrostatic: Option<(f64, f64)>,
+}
+
+impl ImposedPressure {
+    pub fn at(&self, y: f64) -> (f64, f64) {
+        let p = match self.hydrostatic {
+            Some((g, level)) if y < level => {
+                self.rho0 * self.c0 * self.c0 * (g * (level - y) / (self.c0 * self.c0)).exp_m1()
+            }
+            _ => 0.0,
+        };
+        (p, density(p, self.rho0, self.c0))
+    }
+}
+
+/// A new inflow particle at (x, y) of zone `z` at time t.
+pub fn inflow_particle(z: &Zone, x: f64, y: f64, t: f64, dx: f64, imposed: &ImposedPressure) -> ParticleInit {
+    let (_, tau) = z.coords(x, y);
+    let u = z.speed(t, tau);
+    let (p, rho) = imposed.at(y);
+    ParticleInit {
+        x,
+        y,
+        u: u * z.normal[0],
+        v: u * z.normal[1],
+        rho,
+        p,
+        mass: rho * dx * dx,
+        tracer: z.tracer,
+        kind: Kind::Inflow,
+        no_slip: false,
+    }
+}
+
+/// An open side of the domain, in its frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Side {
+    pub edge: Edge,
+    pub origin: [f64; 2],
+    pub normal: [f64; 2],
+    pub tangent: [f64; 2],
+}
+
+impl Side {
+    /// (s, tau), as for a zone.
+    #[inline]
+    pub fn coords(&self, x: f64, y: f64) -> (f64, f64) {
+        let (rx, ry) = (x - self.origin[0], y - self.origin[1]);
+        (rx * self.normal[0] + ry * self.normal[1], rx * self.tangent[0] + ry * self.tangent[1])
+    }
+}
+
+/// The open sides of a scene.
+pub fn open_sides(scene: &Scene) -> Vec<Side> {
+    let d = &scene.domain;
+    [(Edge::Left, d.left), (Edge::Right, d.right), (Edge::Bottom, d.bottom), (Edge::Top, d.top)]
+        .into_iter()
+        .filter(|(_, s)| *s == crate::scene::Side::Open)
+        .map(|(edge, _)| {
+            let (origin, normal, tangent, _) = frame(scene, edge);
+            Side { edge, origin, normal, tangent }
+        })
+        .collect()
+}
+
+/// What the open boundaries did in one step. Mass is booked where it enters or leaves the
+/// fluid: in when a buffer particle turns fluid (an inflow particle crossing its inlet, or an
+/// outflow particle flowing back), out when a fluid particle crosses an open side (into an
+/// outflow strip, or lost elsewhere), so that fluid mass = initial + in - out exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Exchange {
+    pub mass_in: f64,
+    pub mass_out: f64,
+    pub created: u64,
+    pub deleted: u64,
+}
+
+/// Moves the buffer particles by dt (inflow at the imposed velocity of time t + dt, outflow
+/// at their frozen velocity), imposes their pressure, then applies the transitions of the
+/// module doc. Serial, in particle order, so runs stay deterministic.
+pub fn exchange(
+    parts: &mut Particles,
+    zones: &[Zone],
+    open_sides: &[Side],
+    t_new: f64,
+    dt: f64,
+    dx: f64,
+    imposed: &ImposedPressure,
+) -> Exchange {
+    let mut ex = Exchange::default();
+    let n = parts.len();
+    let mut keep = vec![true; n];
+    let mut born = Vec::new();
+    #[allow(clippy::needless_range_loop)] // i indexes every field of `parts`, not only `keep`
+    for i in 0..n {
+        let kind = parts.kind[i];
+        if kind == Kind::Wall {
+            continue;
+        }
+        if kind != Kind::Fluid {
+            parts.x[i] += dt * parts.u[i];
+            parts.y[i] += dt * parts.v[i];
+            let (p, rho) = imposed.at(parts.y[i]);
+            parts.p[i] = p;
+            parts.rho[i] = rho;
+        }
+        let (x, y) = (parts.x[i], parts.y[i]);
+        match kind {
+            Kind::Inflow => {
+                let Some(z) = zones.iter().find(|z| z.inflow && z.covers(z.coords(x, y).1)) else {
+                    keep[i] = false;
+                    continue;
+                };
+                let (s, tau) = z.coords(x, y);
+                let u = z.speed(t_new, tau);
+                if s >= 0.0 {
+                    parts.kind[i] = Kind::Fluid;
+                    ex.mass_in += parts.mass[i];
+                    let (bx, by) = (x - z.depth * z.normal[0], y - z.depth * z.normal[1]);
+                    born.push(inflow_particle(z, bx, by, t_new, dx, imposed));
+                }
+                // The new velocity (ramp, or a changed set-point) applies from now on.
+                parts.u[i] = u * z.normal[0];
+                parts.v[i] = u * z.normal[1];
+            }
+            Kind::Outflow => {
+                if let Some(z) = zones.iter().find(|z| !z.inflow && z.covers(z.coords(x, y).1)) {
+                    let (s, _) = z.coords(x, y);
+                    if s >= 0.0 {
+                        // Backflow: it re-enters the fluid.
+                        parts.kind[i] = Kind::Fluid;
+                        ex.mass_in += parts.mass[i];
+                    } else if s < -z.depth {
+                        keep[i] = false;
+                    }
+                } else {
+                    keep[i] = false;
+                }
+            }
+            Kind::Fluid => {
+                for side in open_sides {
+                    let (s, tau) = side.coords(x, y);
+                    if s >= 0.0 {
+                        continue;
+                    }
+                    ex.mass_out += parts.mass[i];
+                    if zones.iter().any(|z| !z.inflow && z.edge == side.edge && z.covers(tau)) {
+                        parts.kind[i] = Kind::Outflow;
+                        let (p, rho) = imposed.at(y);
+                        parts.p[i] = p;
+                        parts.rho[i] = rho;
+                    } else {
+                        keep[i] = false;
+                    }
+                    break;
+                }
+            }
+            Kind::Wall => {}
+        }
+    }
+    ex.deleted = keep.iter().filter(|k| !**k).count() as u64;
+    if ex.deleted > 0 {
+        parts.retain(&keep);
+    }
+    ex.created = born.len() as u64;
+    for q in born {
+        parts.push(q);
+    }
+    ex
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene;
+
+    fn channel() -> (Scene, Vec<Zone>, Vec<Side>) {
+        let sc = scene::load("open-channel", &[]).unwrap().scene;
+        let z = zones(&sc, 0.03);
+        let s = open_sides(&sc);
+        (sc, z, s)
+    }
+
+    /// The parabolic profile's mean over the slot is the set velocity; the ramp is smooth.
+    #[test]
+    fn profile_mean_and_ramp() {
+        let (_, mut z, _) = channel();
+        let z = &mut z[0];
+        z.profile = Profile::Parabolic;
+        let n = 10_000;
+        let b = z.span[1] - z.span[0];
+        let mean: f64 =
+            (0..n).map(|i| z.speed(1.0, z.span[0] + (i as f64 + 0.5) * b / n as f64)).sum::<f64>() / n as f64;
+        assert!((mean - z.velocity).abs() < 1e-6 * z.velocity, "{mean}");
+        z.profile = Profile::Uniform;
+        z.ramp = 2.0;
+        assert_eq!(z.speed(0.0, 0.05), 0.0);
+        assert!((z.speed(1.0, 0.05) - 0.5 * z.velocity).abs() < 1e-12);
+        assert_eq!(z.speed(3.0, 0.05), z.velocity);
+    }
+
+    /// An inflow particle crossing the inlet becomes fluid and is replaced one buffer length
+    /// behind; a fluid particle crossing the outlet becomes outflow; an outflow particle past
+    /// the strip is deleted. Mass in and out count exactly those.
+    #[test]
+    fn transitions_and_bookkeeping() {
+        let (sc, z, sides) = channel();
+        let imposed = ImposedPressure { rho0: 1000.0, c0: 10.0, hydrostatic: None };
+        let mut p = Particles::default();
+        p.push(inflow_particle(&z[0], -0.001, 0.05, 0.0, 0.01, &imposed)); // crosses in
+        let mut fluid = inflow_particle(&z[0], 0.601, 0.05, 0.0, 0.01, &imposed);
+        fluid.kind = Kind::Fluid; // crosses the outlet
+        p.push(fluid);
+        let mut out = inflow_particle(&z[0], 0.6295, 0.05, 0.0, 0.01, &imposed);
+        out.kind = Kind::Outflow; // leaves the strip
+        p.push(out);
+        let m = p.mass[0];
+        let ex = exchange(&mut p, &z, &sides, 0.01, 0.01, 0.01, &imposed);
+        assert_eq!((ex.created, ex.deleted), (1, 1));
+        assert_eq!(ex.mass_in, m);
+        assert_eq!(ex.mass_out, m, "the fluid particle that became outflow");
+        assert_eq!(p.kind, vec![Kind::Fluid, Kind::Outflow, Kind::Inflow]);
+        assert!((p.x[2] - (p.x[0] - 0.03)).abs() < 1e-12, "replacement one buffer length behind");
+        assert_eq!(p.id, vec![0, 1, 3]);
+        let _ = sc;
+    }
+}
