@@ -19,7 +19,7 @@ fn one_and_two_threads_give_identical_snapshots() {
     // Inflow and outflow buffers: particles created and deleted.
     let a = run_with_threads("open-channel", &["time.t_end=0.3"], 1);
     let b = run_with_threads("open-channel", &["time.t_end=0.3"], 2);
-    assert!(a.kind.iter().any(|k| *k == jetsph::sph::Kind::Inflow));
+    assert!(a.kind.contains(&jetsph::sph::Kind::Inflow));
     assert_eq!(a, b);
     // Periodic boundaries and particle shifting.
     let a = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 1);
