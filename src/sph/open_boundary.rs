@@ -5,17 +5,21 @@
 //! buffer length L (at least the kernel support) outside. In the zone's frame, s is the
 //! distance from the side line into the domain and tau the coordinate along the side.
 //!
-//! - Inflow particles move at the imposed velocity, with the imposed pressure (hydrostatic
-//!   under a free surface, else ambient) and the density of the equation of state. One that
+//! - Inflow particles move at the imposed velocity; their pressure is extrapolated from the
+//!   fluid (see [`extrapolate_buffers`]; new ones start hydrostatic under a free surface, else
+//!   ambient) and their density follows from the equation of state. One that
 //!   reaches s >= 0 becomes fluid (mass in) and is replaced at s - L, so the buffer never thins.
 //! - A fluid particle that crosses an outlet (s < 0 within its span) becomes an outflow
-//!   particle: velocity frozen, pressure imposed; it is deleted past s = -L (mass out), or turns
+//!   particle: velocity extrapolated from the fluid, pressure imposed (hydrostatic or
+//!   ambient); it is deleted past s = -L (mass out), or turns
 //!   back into fluid if it returns (s >= 0), so backflow leaves no void.
 //! - A fluid particle leaving through an open side outside every outlet is deleted (mass out).
 //!
 //! Buffer particles take part in the fluid's sums but are not integrated by its equations.
 
 use super::equations::density;
+use super::kernel::Kernel;
+use super::neighbours::CellGrid;
 use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;
 use crate::scene::{Edge, Profile, Scene};
@@ -170,6 +174,55 @@ pub fn inflow_particle(z: &Zone, x: f64, y: f64, t: f64, dx: f64, imposed: &Impo
     }
 }
 
+/// Extrapolates from the fluid, by Shepard averages over the kernel support, what a buffer
+/// leaves free: an outflow particle's velocity, sum_f v_f W V_f / sum_f W V_f, and an inflow
+/// particle's pressure, sum_f (p_f + rho_f g . r_if) W V_f / sum_f W V_f (the walls' rule), with
+/// its density from the equation of state. Buffer particles out of reach keep their values.
+///
+/// A velocity inlet that also imposed the hydrostatic pressure over-specified the inflow
+/// (subcritical in the acoustic sense, only the velocity may be given there): the fluid piled
+/// up behind the inlet and the channel ran 2 % too deep. Likewise a frozen outflow velocity
+/// would fix the volume flux out instead of letting the imposed pressure set the level.
+pub fn extrapolate_buffers(
+    parts: &mut Particles,
+    grid: &CellGrid,
+    kernel: &Kernel,
+    gravity: [f64; 2],
+    rho0: f64,
+    c0: f64,
+) {
+    let mut new = Vec::new();
+    for i in 0..parts.len() {
+        let kind = parts.kind[i];
+        if !matches!(kind, Kind::Inflow | Kind::Outflow) {
+            continue;
+        }
+        let (xi, yi) = (parts.x[i], parts.y[i]);
+        let (mut sw, mut su, mut sv, mut sp) = (0.0, 0.0, 0.0, 0.0);
+        grid.for_each_near_point(xi, yi, &parts.x, &parts.y, kernel.support(), |b, rx, ry, r2| {
+            if parts.kind[b] == Kind::Fluid {
+                let w = kernel.w(r2.sqrt()) * parts.mass[b] / parts.rho[b];
+                sw += w;
+                su += w * parts.u[b];
+                sv += w * parts.v[b];
+                sp += w * (parts.p[b] + parts.rho[b] * (gravity[0] * rx + gravity[1] * ry));
+            }
+        });
+        if sw > 0.0 {
+            new.push((i, su / sw, sv / sw, sp / sw));
+        }
+    }
+    for (i, u, v, p) in new {
+        if parts.kind[i] == Kind::Outflow {
+            parts.u[i] = u;
+            parts.v[i] = v;
+        } else {
+            parts.p[i] = p;
+            parts.rho[i] = density(p, rho0, c0);
+        }
+    }
+}
+
 /// An open side of the domain, in its frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Side {
@@ -238,6 +291,8 @@ pub fn exchange(
         if kind != Kind::Fluid {
             parts.x[i] += dt * parts.u[i];
             parts.y[i] += dt * parts.v[i];
+        }
+        if kind == Kind::Outflow {
             let (p, rho) = imposed.at(parts.y[i]);
             parts.p[i] = p;
             parts.rho[i] = rho;

@@ -377,6 +377,15 @@ impl Solver {
         self.step += 1;
         self.check()?;
         if !self.zones.is_empty() || !self.open_sides.is_empty() {
+            let m = &self.model;
+            open_boundary::extrapolate_buffers(
+                &mut self.parts,
+                &self.grid,
+                &m.kernel,
+                m.gravity,
+                m.rho0,
+                m.c0,
+            );
             let ex = open_boundary::exchange(
                 &mut self.parts,
                 &self.zones,
