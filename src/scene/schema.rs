@@ -31,6 +31,10 @@ pub struct Scene {
     /// Outflow zones: strips past a segment of an open side where fluid leaves the domain.
     #[serde(default)]
     pub outflow: Vec<Outflow>,
+    /// Pressure zones: strips at the imposed pressure that pass flow both ways (the sides of
+    /// a free jet, which entrains ambient fluid through them).
+    #[serde(default)]
+    pub pressure: Vec<Outflow>,
 }
 
 /// A side of the domain, by name.
@@ -65,8 +69,10 @@ pub struct Inflow {
     pub tracer: f64,
 }
 
-/// An outflow zone: fluid crossing the outlet segment becomes outflow particles (velocity
-/// frozen, pressure imposed) that are deleted one buffer length past it.
+/// An outflow or pressure zone on a segment of an open side. Outflow: fluid crossing the
+/// segment becomes outflow particles (velocity extrapolated from the fluid, pressure imposed),
+/// deleted one buffer length past it. Pressure: the same strip, kept full, also passes flow
+/// into the domain (its particles that cross in become fluid and are replaced behind).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Outflow {

@@ -254,13 +254,19 @@ fn validate_zones(scene: &Scene) -> Result<(), Invalid> {
         Edge::Top => (d.top, d.x),
     };
     let mut segments: Vec<(Edge, [f64; 2], String)> = Vec::new();
-    let zones = scene.inflow.iter().enumerate().map(|(i, z)| (format!("inflow[{i}]"), z.side, z.span)).chain(
-        scene
-            .outflow
-            .iter()
+    let others = |list: &'static str, zs: &[crate::scene::Outflow]| -> Vec<(String, Edge, [f64; 2])> {
+        zs.iter()
             .enumerate()
-            .map(|(i, z)| (format!("outflow[{i}]"), z.side, z.span.unwrap_or(side_of(z.side).1))),
-    );
+            .map(|(i, z)| (format!("{list}[{i}]"), z.side, z.span.unwrap_or(side_of(z.side).1)))
+            .collect()
+    };
+    let zones = scene
+        .inflow
+        .iter()
+        .enumerate()
+        .map(|(i, z)| (format!("inflow[{i}]"), z.side, z.span))
+        .chain(others("outflow", &scene.outflow))
+        .chain(others("pressure", &scene.pressure));
     for (name, edge, span) in zones {
         let (side, extent) = side_of(edge);
         if side != Side::Open {

@@ -24,10 +24,21 @@ use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;
 use crate::scene::{Edge, Profile, Scene};
 
+/// What a zone does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZoneKind {
+    /// Imposed velocity in; its particles are `Kind::Inflow`.
+    Inflow,
+    /// Imposed pressure, flow out; its particles are `Kind::Outflow`.
+    Outflow,
+    /// Imposed pressure, flow both ways; its particles are `Kind::Outflow`.
+    Pressure,
+}
+
 /// One zone, in its side's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Zone {
-    pub inflow: bool,
+    pub kind: ZoneKind,
     pub edge: Edge,
     /// A point of the side line, and the unit vectors into the domain (n) and along it (t).
     pub origin: [f64; 2],
@@ -60,7 +71,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
     for z in &scene.inflow {
         let (origin, normal, tangent, _) = frame(scene, z.side);
         out.push(Zone {
-            inflow: true,
+            kind: ZoneKind::Inflow,
             edge: z.side,
             origin,
             normal,
@@ -73,10 +84,15 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: z.tracer,
         });
     }
-    for z in &scene.outflow {
+    let others = scene
+        .outflow
+        .iter()
+        .map(|z| (ZoneKind::Outflow, z))
+        .chain(scene.pressure.iter().map(|z| (ZoneKind::Pressure, z)));
+    for (kind, z) in others {
         let (origin, normal, tangent, extent) = frame(scene, z.side);
         out.push(Zone {
-            inflow: false,
+            kind,
             edge: z.side,
             origin,
             normal,
@@ -106,11 +122,17 @@ impl Zone {
         tau >= self.span[0] && tau < self.span[1]
     }
 
-    /// True where the point is in the zone's buffer strip (-L <= s < 0, tau on the segment).
+    /// True where the point is on the zone's segment and near its strip (within a buffer
+    /// length on either side of the line): where a particle of the zone can be after a step.
     #[inline]
-    pub fn holds(&self, x: f64, y: f64) -> bool {
+    pub fn near(&self, x: f64, y: f64) -> bool {
         let (s, tau) = self.coords(x, y);
-        (-self.depth..0.0).contains(&s) && self.covers(tau)
+        s >= -2.0 * self.depth && s < self.depth && self.covers(tau)
+    }
+
+    /// The particle kind of the zone's buffer.
+    pub fn particle_kind(&self) -> Kind {
+        if self.kind == ZoneKind::Inflow { Kind::Inflow } else { Kind::Outflow }
     }
 
     /// The imposed inflow speed at time t and position tau: the profile times a smooth
@@ -185,6 +207,7 @@ pub fn inflow_particle(z: &Zone, x: f64, y: f64, t: f64, dx: f64, imposed: &Impo
 /// would fix the volume flux out instead of letting the imposed pressure set the level.
 pub fn extrapolate_buffers(
     parts: &mut Particles,
+    zones: &[Zone],
     grid: &CellGrid,
     kernel: &Kernel,
     gravity: [f64; 2],
@@ -192,31 +215,53 @@ pub fn extrapolate_buffers(
     c0: f64,
 ) {
     let mut new = Vec::new();
+    let h = kernel.h();
     for i in 0..parts.len() {
         let kind = parts.kind[i];
         if !matches!(kind, Kind::Inflow | Kind::Outflow) {
             continue;
         }
         let (xi, yi) = (parts.x[i], parts.y[i]);
-        let (mut sw, mut su, mut sv, mut sp) = (0.0, 0.0, 0.0, 0.0);
-        grid.for_each_near_point(xi, yi, &parts.x, &parts.y, kernel.support(), |b, rx, ry, r2| {
+        // Velocity: around the particle itself in an outflow strip (outer layers out of the
+        // fluid's reach keep theirs: the open channel stays within 0.7 % of its depth, against
+        // 1.5 % when the whole strip followed the fluid at the line); in a pressure strip from
+        // the fluid at the particle's lane, h inside the line, so the whole strip moves with
+        // the fluid next to it and can feed an inflow. Pressure: around the particle itself.
+        let (qx, qy) = match zones.iter().find(|z| z.near(xi, yi)) {
+            Some(z) if kind == Kind::Outflow && z.kind == ZoneKind::Pressure => {
+                let (s, _) = z.coords(xi, yi);
+                (xi + (h - s) * z.normal[0], yi + (h - s) * z.normal[1])
+            }
+            _ => (xi, yi),
+        };
+        let (mut sw, mut su, mut sv) = (0.0, 0.0, 0.0);
+        grid.for_each_near_point(qx, qy, &parts.x, &parts.y, kernel.support(), |b, _, _, r2| {
             if parts.kind[b] == Kind::Fluid {
                 let w = kernel.w(r2.sqrt()) * parts.mass[b] / parts.rho[b];
                 sw += w;
                 su += w * parts.u[b];
                 sv += w * parts.v[b];
+            }
+        });
+        let (mut pw, mut sp) = (0.0, 0.0);
+        grid.for_each_near_point(xi, yi, &parts.x, &parts.y, kernel.support(), |b, rx, ry, r2| {
+            if parts.kind[b] == Kind::Fluid {
+                let w = kernel.w(r2.sqrt()) * parts.mass[b] / parts.rho[b];
+                pw += w;
                 sp += w * (parts.p[b] + parts.rho[b] * (gravity[0] * rx + gravity[1] * ry));
             }
         });
-        if sw > 0.0 {
-            new.push((i, su / sw, sv / sw, sp / sw));
-        }
+        let vel = (sw > 0.0).then(|| (su / sw, sv / sw));
+        let p = (pw > 0.0).then(|| sp / pw);
+        new.push((i, vel, p));
     }
-    for (i, u, v, p) in new {
+    for (i, vel, p) in new {
         if parts.kind[i] == Kind::Outflow {
-            parts.u[i] = u;
-            parts.v[i] = v;
-        } else {
+            if let Some((u, v)) = vel {
+                parts.u[i] = u;
+                parts.v[i] = v;
+            }
+        } else if let Some(p) = p {
             parts.p[i] = p;
             parts.rho[i] = density(p, rho0, c0);
         }
@@ -300,7 +345,7 @@ pub fn exchange(
         let (x, y) = (parts.x[i], parts.y[i]);
         match kind {
             Kind::Inflow => {
-                let Some(z) = zones.iter().find(|z| z.inflow && z.covers(z.coords(x, y).1)) else {
+                let Some(z) = zones.iter().find(|z| z.kind == ZoneKind::Inflow && z.near(x, y)) else {
                     keep[i] = false;
                     continue;
                 };
@@ -317,12 +362,29 @@ pub fn exchange(
                 parts.v[i] = u * z.normal[1];
             }
             Kind::Outflow => {
-                if let Some(z) = zones.iter().find(|z| !z.inflow && z.covers(z.coords(x, y).1)) {
+                if let Some(z) = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y)) {
                     let (s, _) = z.coords(x, y);
                     if s >= 0.0 {
-                        // Backflow: it re-enters the fluid.
+                        // Flow into the domain: it becomes fluid; a pressure zone refills its
+                        // strip one buffer length behind.
                         parts.kind[i] = Kind::Fluid;
                         ex.mass_in += parts.mass[i];
+                        if z.kind == ZoneKind::Pressure {
+                            let (bx, by) = (x - z.depth * z.normal[0], y - z.depth * z.normal[1]);
+                            let (p, rho) = imposed.at(by);
+                            born.push(ParticleInit {
+                                x: bx,
+                                y: by,
+                                u: parts.u[i],
+                                v: parts.v[i],
+                                rho,
+                                p,
+                                mass: rho * dx * dx,
+                                tracer: 0.0,
+                                kind: Kind::Outflow,
+                                no_slip: false,
+                            });
+                        }
                     } else if s < -z.depth {
                         keep[i] = false;
                     }
@@ -337,7 +399,10 @@ pub fn exchange(
                         continue;
                     }
                     ex.mass_out += parts.mass[i];
-                    if zones.iter().any(|z| !z.inflow && z.edge == side.edge && z.covers(tau)) {
+                    if zones
+                        .iter()
+                        .any(|z| z.kind != ZoneKind::Inflow && z.edge == side.edge && z.covers(tau))
+                    {
                         parts.kind[i] = Kind::Outflow;
                         let (p, rho) = imposed.at(y);
                         parts.p[i] = p;
@@ -416,5 +481,29 @@ mod tests {
         assert!((p.x[2] - (p.x[0] - 0.03)).abs() < 1e-12, "replacement one buffer length behind");
         assert_eq!(p.id, vec![0, 1, 3]);
         let _ = sc;
+    }
+
+    /// A pressure zone passes flow both ways: a buffer particle moving into the domain
+    /// becomes fluid (mass in) and the strip is refilled one buffer length behind it; a fluid
+    /// particle moving out becomes a buffer particle (mass out).
+    #[test]
+    fn pressure_zone_passes_flow_both_ways() {
+        let set = ["outflow=[]".to_string(), "pressure=[{side=\"right\"}]".to_string()];
+        let sc = scene::load("open-channel", &set).unwrap().scene;
+        let (z, sides) = (zones(&sc, 0.03), open_sides(&sc));
+        assert_eq!(z[1].kind, ZoneKind::Pressure);
+        let imposed = ImposedPressure { rho0: 1000.0, c0: 10.0, hydrostatic: None };
+        let mut p = Particles::default();
+        let mut inward = inflow_particle(&z[0], 0.6005, 0.05, 0.0, 0.01, &imposed);
+        (inward.kind, inward.u) = (Kind::Outflow, -0.1); // in the right strip, moving left
+        p.push(inward);
+        let mut out = inflow_particle(&z[0], 0.601, 0.07, 0.0, 0.01, &imposed);
+        out.kind = Kind::Fluid; // just past the right line
+        p.push(out);
+        let m = p.mass[0];
+        let ex = exchange(&mut p, &z, &sides, 0.01, 0.01, 0.01, &imposed);
+        assert_eq!(p.kind, vec![Kind::Fluid, Kind::Outflow, Kind::Outflow]);
+        assert_eq!((ex.mass_in, ex.mass_out), (m, m));
+        assert!((p.x[2] - (p.x[0] + 0.03)).abs() < 1e-12, "refilled one buffer length out");
     }
 }

@@ -169,7 +169,7 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
                     )
                 };
                 let (x, y) = at(s_k);
-                if z.inflow {
+                if z.kind == open_boundary::ZoneKind::Inflow {
                     parts.push(open_boundary::inflow_particle(&z, x, y, 0.0, dx, &imposed));
                 } else {
                     let (mx, my) = at(-s_k);

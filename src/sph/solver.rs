@@ -380,6 +380,7 @@ impl Solver {
             let m = &self.model;
             open_boundary::extrapolate_buffers(
                 &mut self.parts,
+                &self.zones,
                 &self.grid,
                 &m.kernel,
                 m.gravity,
