@@ -50,3 +50,28 @@ fn open_channel_holds_depth_and_flow() {
         assert!((level / h - 1.0).abs() < 0.02, "x {x0}: level {level}");
     }
 }
+
+/// The free jet through two-way pressure boundaries, 2 s: the fluid stays whole (particle
+/// count within 1 %, measured 0.14 %) and mass is booked exactly. Before the strips' particles
+/// moved along their lanes only, and without the background pressure, voids grew beside the
+/// nozzle and the count fell 10 % in 4 s. (Mass in through the pressure zones, 6.0 kg against
+/// the jet's 3.5 kg, is printed; it counts particles that cross the lines both ways, so it is
+/// no measure of entrainment yet.)
+#[test]
+fn free_jet_stays_whole_through_pressure_zones() {
+    let loaded = scene::load("free-jet", &["time.t_end=2".to_string()]).unwrap();
+    let rep = headless::run(&loaded.scene, &RunOptions::default()).unwrap();
+    assert!(rep.instability.is_none(), "{:?}", rep.instability);
+    let s = &rep.summary;
+    let balance = s.mass_initial + s.mass_in - s.mass_out - s.mass_final;
+    assert!(balance.abs() < 1e-9 * s.mass_initial, "mass balance {balance}");
+    let n0 = rep.series[0].n_fluid as f64;
+    let worst = rep.series.iter().map(|r| (r.n_fluid as f64 / n0 - 1.0).abs()).fold(0.0, f64::max);
+    // The jet's own inflow: rho0 U0 b over 2 s less half the 0.5 s ramp.
+    let jet = 1000.0 * 0.1 * 0.02 * (2.0 - 0.25);
+    eprintln!(
+        "free-jet: particle count within {worst:.4}; mass in {:.3} kg, the jet's {jet:.3} kg",
+        s.mass_in
+    );
+    assert!(worst < 0.01, "fluid count varied by {worst}");
+}

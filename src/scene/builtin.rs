@@ -8,6 +8,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("taylor-green", include_str!("../../cases/taylor-green.toml")),
     ("dam-break", include_str!("../../cases/dam-break.toml")),
     ("open-channel", include_str!("../../cases/open-channel.toml")),
+    ("free-jet", include_str!("../../cases/free-jet.toml")),
 ];
 
 /// The scene run when no case is given.

@@ -189,6 +189,12 @@ pub struct Physics {
     /// full kernel support, so it is meant for scenes without a free surface.
     #[serde(default)]
     pub shifting: bool,
+    /// Background pressure p_b (Pa) added to the gauge pressure c0^2 (rho - rho0) in the
+    /// momentum equation, so the fluid carries suction down to -p_b without tearing apart
+    /// (vortex cores and the entrainment zone of a jet). Outputs keep the gauge pressure.
+    /// Leave 0 under a free surface, which must stay at zero pressure.
+    #[serde(default)]
+    pub background_pressure: f64,
     /// The Mach factor of the sound speed rule c0 = factor * max(u_ref, sqrt(g H)).
     #[serde(default = "default_mach_factor")]
     pub mach_factor: f64,
@@ -202,6 +208,7 @@ impl Default for Physics {
             delta: default_delta(),
             tensile_switch: true,
             shifting: false,
+            background_pressure: 0.0,
             u_ref: 0.0,
             mach_factor: default_mach_factor(),
         }

@@ -117,6 +117,18 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
         )?;
     }
     validate_zones(scene)?;
+    let pb = scene.physics.background_pressure;
+    if !(pb.is_finite() && pb >= 0.0) {
+        bad("physics.background_pressure", format!("must be >= 0 Pa (got {pb})"))?;
+    }
+    if pb > 0.0 && scene.physics.free_surface {
+        bad(
+            "physics.background_pressure",
+            format!(
+                "must be 0 with physics.free_surface = true: a free surface stays at zero pressure (got {pb})"
+            ),
+        )?;
+    }
     if scene.physics.free_surface && d.top != Side::None {
         bad(
             "domain.top",

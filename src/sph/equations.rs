@@ -70,6 +70,8 @@ pub struct Model {
     pub gravity: [f64; 2],
     /// The fluid box [x_min, x_max, y_min, y_max] whose sides the walls line.
     pub walls: [f64; 4],
+    /// Background pressure p_b added to every gauge pressure in the momentum equation.
+    pub p_background: f64,
 }
 
 impl Model {
@@ -245,7 +247,8 @@ fn rates_impl(
             *out = [0.0; 3];
             return;
         }
-        let (ua, va, rho_a, pa) = (parts.u[a], parts.v[a], parts.rho[a], parts.p[a]);
+        let pbg = m.p_background;
+        let (ua, va, rho_a, pa) = (parts.u[a], parts.v[a], parts.rho[a], parts.p[a] + pbg);
         let grad_a = if with_gradient { [aux[a][0], aux[a][1]] } else { [0.0; 2] };
         // The tensile switch acts inside the fluid only: at a free surface the truncated
         // kernel makes p_b - p_a pull surface particles in tension apart (a dam break's foot
@@ -275,7 +278,8 @@ fn rates_impl(
             }
             // A wall pushes but never pulls: a fluid particle in tension (p_a < 0, at a free
             // surface sliding down a wall) would otherwise be drawn through it.
-            let pab = if fluid_b { pressure_pair(pa, parts.p[b], tensile) } else { pa.max(0.0) + parts.p[b] };
+            let pb = parts.p[b] + pbg;
+            let pab = if fluid_b { pressure_pair(pa, pb, tensile) } else { pa.max(0.0) + pb };
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
             if fluid_b || parts.no_slip[b] {

@@ -227,12 +227,16 @@ pub fn extrapolate_buffers(
         // 1.5 % when the whole strip followed the fluid at the line); in a pressure strip from
         // the fluid at the particle's lane, h inside the line, so the whole strip moves with
         // the fluid next to it and can feed an inflow. Pressure: around the particle itself.
-        let (qx, qy) = match zones.iter().find(|z| z.near(xi, yi)) {
-            Some(z) if kind == Kind::Outflow && z.kind == ZoneKind::Pressure => {
+        let lane = zones
+            .iter()
+            .find(|z| z.near(xi, yi))
+            .filter(|z| kind == Kind::Outflow && z.kind == ZoneKind::Pressure);
+        let (qx, qy) = match lane {
+            Some(z) => {
                 let (s, _) = z.coords(xi, yi);
                 (xi + (h - s) * z.normal[0], yi + (h - s) * z.normal[1])
             }
-            _ => (xi, yi),
+            None => (xi, yi),
         };
         let (mut sw, mut su, mut sv) = (0.0, 0.0, 0.0);
         grid.for_each_near_point(qx, qy, &parts.x, &parts.y, kernel.support(), |b, _, _, r2| {
@@ -251,7 +255,15 @@ pub fn extrapolate_buffers(
                 sp += w * (parts.p[b] + parts.rho[b] * (gravity[0] * rx + gravity[1] * ry));
             }
         });
-        let vel = (sw > 0.0).then(|| (su / sw, sv / sw));
+        // A pressure strip's particles move along their lanes only (the normal component):
+        // drifting sideways, towards a jet's nozzle, they left their segment and were lost.
+        let vel = (sw > 0.0).then(|| match lane {
+            Some(z) => {
+                let un = (su * z.normal[0] + sv * z.normal[1]) / sw;
+                (un * z.normal[0], un * z.normal[1])
+            }
+            None => (su / sw, sv / sw),
+        });
         let p = (pw > 0.0).then(|| sp / pw);
         new.push((i, vel, p));
     }

@@ -102,6 +102,7 @@ impl Solver {
             tensile_switch: scene.physics.tensile_switch,
             gravity: scene.fluid.gravity,
             walls: [scene.domain.x[0], scene.domain.x[1], scene.domain.y[0], scene.domain.y[1]],
+            p_background: scene.physics.background_pressure,
         };
         let parts = setup::build_particles(scene, c0);
         let d = &scene.domain;

@@ -44,7 +44,7 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
     }
     // No suction: a wall in tension would pull a free surface's particles through it (the
     // top corner of a collapsing column crossed the wall line at t = 0.1 s without this).
-    let p = (sp / sw).max(0.0);
+    let p = (sp / sw).max(-m.p_background);
     let (mut u, mut v) = (sv[0] / sw, sv[1] / sw);
     if parts.no_slip[w] {
         let (mx, my) = mirror(m.walls, parts.x[w], parts.y[w]);
