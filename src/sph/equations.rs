@@ -195,35 +195,6 @@ fn gradients_and_walls_impl(
     });
 }
 
-/// Runs [`gradients_and_walls_impl`] compiled for AVX2 + FMA where the processor has them (detected at
-/// run time; 1.5x faster on this machine), else for the baseline x86-64.
-pub fn gradients_and_walls(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &mut Vec<[f64; 4]>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the target features were detected at run time.
-        return unsafe { gradients_and_walls_avx2(m, parts, vol, grid, aux) };
-    }
-    gradients_and_walls_impl(m, parts, vol, grid, aux)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn gradients_and_walls_avx2(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &mut Vec<[f64; 4]>,
-) {
-    gradients_and_walls_impl(m, parts, vol, grid, aux)
-}
-
 /// Pass 2: `rates[a] = [du/dt, dv/dt, drho/dt]` for every fluid particle (zero for others).
 /// `aux` is pass 1's output.
 #[inline(always)]
@@ -313,37 +284,6 @@ fn rates_impl(
     });
 }
 
-/// Runs [`rates_impl`] compiled for AVX2 + FMA where the processor has them (detected at
-/// run time; 1.5x faster on this machine), else for the baseline x86-64.
-pub fn rates(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &[[f64; 4]],
-    rates: &mut Vec<[f64; 3]>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the target features were detected at run time.
-        return unsafe { rates_avx2(m, parts, vol, grid, aux, rates) };
-    }
-    rates_impl(m, parts, vol, grid, aux, rates)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn rates_avx2(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &[[f64; 4]],
-    rates: &mut Vec<[f64; 3]>,
-) {
-    rates_impl(m, parts, vol, grid, aux, rates)
-}
-
 /// Particle-shifting displacement of fluid particle a (Sun et al. 2017):
 /// ```text
 /// dr_a = -C Ma (2h)^2 sum_b [1 + R (W_ab / W(dx))^n] grad_a W_ab V_b,
@@ -398,38 +338,44 @@ fn shifting_impl(
     });
 }
 
-/// Runs [`shifting_impl`] compiled for AVX2 + FMA where the processor has them (detected at
-/// run time; 1.5x faster on this machine), else for the baseline x86-64.
-pub fn shifting(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    dx: f64,
-    mach: f64,
-    out: &mut Vec<[f64; 2]>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the target features were detected at run time.
-        return unsafe { shifting_avx2(m, parts, vol, grid, dx, mach, out) };
-    }
-    shifting_impl(m, parts, vol, grid, dx, mach, out)
+/// Defines `pub fn $name` running `$imp` compiled for AVX2 + FMA where the processor has them
+/// (detected at run time; the sums run 1.5x faster so on this machine), else for the baseline
+/// x86-64. Results are identical either way: no floating-point contraction is enabled.
+macro_rules! simd_dispatch {
+    ($(#[$doc:meta])* $name:ident, $avx2:ident, $imp:ident, ($($arg:ident: $ty:ty),*)) => {
+        $(#[$doc])*
+        pub fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the target features were detected at run time.
+                return unsafe { $avx2($($arg),*) };
+            }
+            $imp($($arg),*)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        fn $avx2($($arg: $ty),*) {
+            $imp($($arg),*)
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn shifting_avx2(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    dx: f64,
-    mach: f64,
-    out: &mut Vec<[f64; 2]>,
-) {
-    shifting_impl(m, parts, vol, grid, dx, mach, out)
-}
+simd_dispatch!(
+    /// Pass 1 (see [`gradients_and_walls_impl`]).
+    gradients_and_walls, gradients_and_walls_avx2, gradients_and_walls_impl,
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &mut Vec<[f64; 4]>)
+);
+simd_dispatch!(
+    /// Pass 2 (see [`rates_impl`]).
+    rates, rates_avx2, rates_impl,
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
+);
+simd_dispatch!(
+    /// Particle shifting (see [`shifting_impl`]).
+    shifting, shifting_avx2, shifting_impl,
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, dx: f64, mach: f64, out: &mut Vec<[f64; 2]>)
+);
 
 #[cfg(test)]
 mod tests {
