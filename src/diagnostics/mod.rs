@@ -1,6 +1,8 @@
 //! Error measures of the validation scenes against their exact solutions or published data,
 //! shared by the tests and (later) the study command.
 
+pub mod jet;
+
 use crate::output::SeriesRow;
 use crate::sph::{Kind, Snapshot};
 

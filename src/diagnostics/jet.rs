@@ -1,0 +1,181 @@
+//! Jet cross-sections by SPH interpolation on probe lines (issue 3's jet diagnostics).
+//!
+//! A probe line crosses the jet at a station; on it the velocity and tracer are interpolated
+//! with the Shepard-normalised kernel sum f(r) = sum_b f_b W(r - r_b) V_b / sum_b W(r - r_b) V_b
+//! over fluid and buffer particles (V_b = dx^2, the lattice volume, since snapshots carry no
+//! mass), which is exact for a constant field and needs no binning.
+
+use crate::sph::kernel::Kernel;
+use crate::sph::neighbours::{Axis, CellGrid};
+use crate::sph::{Kind, Snapshot};
+
+/// Interpolates snapshots at arbitrary points.
+pub struct Interpolator {
+    kernel: Kernel,
+    grid: CellGrid,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    tracer: Vec<f64>,
+}
+
+/// Interpolated values at a point: (u, v, tracer), or None where no particle is in reach.
+pub type Sample = Option<(f64, f64, f64)>;
+
+impl Interpolator {
+    /// Bins the non-wall particles of `s` for a kernel of smoothing length `h`.
+    pub fn new(s: &Snapshot, h: f64) -> Self {
+        let kernel = Kernel::new(h);
+        let keep: Vec<usize> = (0..s.len()).filter(|&i| s.kind[i] != Kind::Wall).collect();
+        let pick = |f: &[f64]| keep.iter().map(|&i| f[i]).collect::<Vec<f64>>();
+        let (x, y) = (pick(&s.x), pick(&s.y));
+        let ((x0, x1), (y0, y1)) = (bounds(&x), bounds(&y));
+        let support = kernel.support();
+        let mut grid = CellGrid::new(
+            Axis::new(x0 - support, x1 + support, support, false),
+            Axis::new(y0 - support, y1 + support, support, false),
+        );
+        grid.set_range(support);
+        let order = grid.sort(&x, &y).to_vec();
+        let by = |f: &[f64]| order.iter().map(|&o| f[o as usize]).collect::<Vec<f64>>();
+        Interpolator {
+            kernel,
+            x: by(&x),
+            y: by(&y),
+            u: by(&pick(&s.u)),
+            v: by(&pick(&s.v)),
+            tracer: by(&pick(&s.tracer)),
+            grid,
+        }
+    }
+
+    /// (u, v, tracer) at (px, py).
+    pub fn at(&self, px: f64, py: f64) -> Sample {
+        let (mut sw, mut su, mut sv, mut sc) = (0.0, 0.0, 0.0, 0.0);
+        self.grid.for_each_near_point(px, py, &self.x, &self.y, self.kernel.support(), |b, _, _, r2| {
+            let w = self.kernel.w(r2.sqrt());
+            sw += w;
+            su += w * self.u[b];
+            sv += w * self.v[b];
+            sc += w * self.tracer[b];
+        });
+        (sw > 0.0).then(|| (su / sw, sv / sw, sc / sw))
+    }
+}
+
+fn bounds(v: &[f64]) -> (f64, f64) {
+    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+}
+
+/// One cross-section of a jet.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Section {
+    /// Distance along the jet axis from the nozzle (m).
+    pub s: f64,
+    /// Centreline (maximum) streamwise velocity (m/s).
+    pub u_max: f64,
+    /// Half-width: half the distance between the points where u = u_max / 2 (m).
+    pub half_width: f64,
+    /// Tracer half-width: half the distance between the points where C = C_max / 2 (m).
+    pub tracer_half_width: f64,
+    /// Cross-stream position of the velocity maximum (m, from the axis).
+    pub y_max: f64,
+    /// Tracer centroid, sum C n / sum C over the line (m, from the axis).
+    pub tracer_centroid: f64,
+}
+
+/// The cross-section at distance `s` along a jet issuing at `origin` in direction `dir`
+/// (unit vector), sampled on a line of half-length `reach` every `step`. Streamwise velocity
+/// is the component along `dir`. None where the line finds no fluid or no clear maximum.
+pub fn section(
+    ip: &Interpolator,
+    origin: [f64; 2],
+    dir: [f64; 2],
+    s: f64,
+    reach: f64,
+    step: f64,
+) -> Option<Section> {
+    let normal = [-dir[1], dir[0]];
+    let n = (2.0 * reach / step).round() as usize + 1;
+    let mut pts = Vec::with_capacity(n);
+    for k in 0..n {
+        let e = -reach + k as f64 * step;
+        let (px, py) = (origin[0] + s * dir[0] + e * normal[0], origin[1] + s * dir[1] + e * normal[1]);
+        if let Some((u, v, c)) = ip.at(px, py) {
+            pts.push((e, u * dir[0] + v * dir[1], c));
+        }
+    }
+    if pts.len() < 3 {
+        return None;
+    }
+    let (imax, &(y_max, u_max, _)) = pts.iter().enumerate().max_by(|a, b| a.1.1.total_cmp(&b.1.1))?;
+    let c_max = pts.iter().map(|p| p.2).fold(f64::NEG_INFINITY, f64::max);
+    let half_width = width_at(&pts, imax, 0.5 * u_max, |p| p.1)?;
+    let icmax = pts.iter().position(|p| p.2 == c_max)?;
+    let tracer_half_width =
+        if c_max > 0.0 { width_at(&pts, icmax, 0.5 * c_max, |p| p.2).unwrap_or(f64::NAN) } else { f64::NAN };
+    let (sc, scy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.2, b + p.2 * p.0));
+    Some(Section {
+        s,
+        u_max,
+        half_width,
+        tracer_half_width,
+        y_max,
+        tracer_centroid: if sc > 0.0 { scy / sc } else { f64::NAN },
+    })
+}
+
+/// Half the distance between the crossings of `level` on either side of the peak at `ipeak`,
+/// each found by linear interpolation between samples.
+fn width_at(
+    pts: &[(f64, f64, f64)],
+    ipeak: usize,
+    level: f64,
+    f: impl Fn(&(f64, f64, f64)) -> f64,
+) -> Option<f64> {
+    let cross = |a: &(f64, f64, f64), b: &(f64, f64, f64)| {
+        let (fa, fb) = (f(a), f(b));
+        a.0 + (level - fa) / (fb - fa) * (b.0 - a.0)
+    };
+    let hi = (ipeak..pts.len() - 1).find(|&k| f(&pts[k + 1]) < level).map(|k| cross(&pts[k], &pts[k + 1]))?;
+    let lo = (1..=ipeak).rev().find(|&k| f(&pts[k - 1]) < level).map(|k| cross(&pts[k], &pts[k - 1]))?;
+    Some(0.5 * (hi - lo))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lattice carrying the Bickley profile u = sech^2(y / l): the interpolated half-width
+    /// matches l acosh(sqrt 2) = 0.8814 l and the maximum 1 within 1 % (measured below 0.5 %).
+    #[test]
+    fn bickley_profile_half_width() {
+        let (dx, l) = (0.002, 0.02);
+        let mut s = Snapshot::default();
+        let mut id = 0;
+        for i in 0..100 {
+            for j in 0..100 {
+                let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx - 0.1);
+                let u = 1.0 / (y / l).cosh().powi(2);
+                s.id.push(id);
+                id += 1;
+                s.kind.push(Kind::Fluid);
+                s.x.push(x);
+                s.y.push(y);
+                s.u.push(u);
+                s.v.push(0.0);
+                s.p.push(0.0);
+                s.rho.push(1000.0);
+                s.tracer.push(u);
+            }
+        }
+        let ip = Interpolator::new(&s, 1.33 * dx);
+        let sec = section(&ip, [0.0, 0.0], [1.0, 0.0], 0.1, 0.08, 0.0005).unwrap();
+        let want = l * 2f64.sqrt().acosh();
+        assert!((sec.half_width / want - 1.0).abs() < 0.01, "{} vs {want}", sec.half_width);
+        assert!((sec.tracer_half_width / want - 1.0).abs() < 0.01);
+        assert!((sec.u_max - 1.0).abs() < 0.01, "{}", sec.u_max);
+        assert!(sec.y_max.abs() < dx && sec.tracer_centroid.abs() < 1e-3);
+    }
+}
