@@ -51,12 +51,12 @@ fn open_channel_holds_depth_and_flow() {
     }
 }
 
-/// The free jet through two-way pressure boundaries, 2 s: the fluid stays whole (particle
-/// count within 1 %, measured 0.14 %) and mass is booked exactly. Before the strips' particles
-/// moved along their lanes only, and without the background pressure, voids grew beside the
-/// nozzle and the count fell 10 % in 4 s. (Mass in through the pressure zones, 6.0 kg against
-/// the jet's 3.5 kg, is printed; it counts particles that cross the lines both ways, so it is
-/// no measure of entrainment yet.)
+/// The free jet from a slot in a wall through two-way pressure boundaries, 2 s: the fluid
+/// stays whole (particle count within 1 %; measured below 0.5 %) and mass is booked exactly.
+/// Before the strips' particles moved along their lanes only, and without the background
+/// pressure, voids grew beside the nozzle and the count fell 10 % in 4 s. (Mass in through the
+/// zones is printed against the jet's own; it counts particles that cross the lines both
+/// ways, so it is no measure of entrainment yet.)
 #[test]
 fn free_jet_stays_whole_through_pressure_zones() {
     let loaded = scene::load("free-jet", &["time.t_end=2".to_string()]).unwrap();

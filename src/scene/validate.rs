@@ -281,11 +281,27 @@ fn validate_zones(scene: &Scene) -> Result<(), Invalid> {
         .chain(others("pressure", &scene.pressure));
     for (name, edge, span) in zones {
         let (side, extent) = side_of(edge);
-        if side != Side::Open {
+        // An inflow may also be a nozzle slot in a wall; other zones need an open side.
+        let slot = name.starts_with("inflow") && side.is_wall();
+        if side != Side::Open && !slot {
+            let allowed = if name.starts_with("inflow") { "\"open\" or a wall" } else { "\"open\"" };
             bad(
                 &format!("{name}.side"),
-                format!("the {edge:?} side must be \"open\" to hold a zone (got \"{}\")", side_name(side))
-                    .to_lowercase(),
+                format!(
+                    "the {edge:?} side must be {allowed} to hold this zone (got \"{}\")",
+                    side_name(side)
+                )
+                .to_lowercase(),
+            )?;
+        }
+        if slot && (span[0] <= extent[0] || span[1] >= extent[1]) {
+            bad(
+                &format!("{name}.span"),
+                format!(
+                    "a nozzle slot must lie strictly inside its wall, within ({}, {}) m, so the wall closes \
+                     around it (got {span:?})",
+                    extent[0], extent[1]
+                ),
             )?;
         }
         let tol = 0.5 * dx;

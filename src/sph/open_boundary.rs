@@ -130,6 +130,13 @@ impl Zone {
         s >= -2.0 * self.depth && s < self.depth && self.covers(tau)
     }
 
+    /// True where the point lies in the zone's buffer strip (-L <= s < 0, on the segment).
+    #[inline]
+    pub fn holds(&self, x: f64, y: f64) -> bool {
+        let (s, tau) = self.coords(x, y);
+        (-self.depth..0.0).contains(&s) && self.covers(tau)
+    }
+
     /// The particle kind of the zone's buffer.
     pub fn particle_kind(&self) -> Kind {
         if self.kind == ZoneKind::Inflow { Kind::Inflow } else { Kind::Outflow }

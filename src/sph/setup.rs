@@ -118,6 +118,8 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
         }
     }
 
+    let depth_l = layers as f64 * dx;
+    let zones = open_boundary::zones(scene, depth_l);
     // Walls: lattice points beyond a wall side (under or over a buffer too). A corner is
     // no-slip if either of its sides is.
     let beyond = |x: f64, y: f64| {
@@ -130,6 +132,10 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
             }
             let sides = beyond(x, y);
             if !sides.iter().any(|(out, s)| *out && s.is_wall()) {
+                continue;
+            }
+            // A nozzle slot in a wall: its inflow buffer takes the wall's place.
+            if zones.iter().any(|z| z.kind == open_boundary::ZoneKind::Inflow && z.holds(x, y)) {
                 continue;
             }
             parts.push(ParticleInit {
@@ -151,8 +157,7 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
     // strip holds the continuation of the initial fluid (points whose mirror image across the
     // outlet is fluid), moving with the initial flow.
     let imposed = imposed_pressure(scene, c0);
-    let depth_l = layers as f64 * dx;
-    for z in open_boundary::zones(scene, depth_l) {
+    for z in zones {
         let (_, _, _, extent) = open_boundary::frame(scene, z.edge);
         let n_tau = ((extent[1] - extent[0]) / dx).round() as usize;
         for k in 0..layers {
@@ -210,5 +215,32 @@ pub fn imposed_pressure(scene: &Scene, c0: f64) -> open_boundary::ImposedPressur
         rho0: scene.fluid.rho0,
         c0,
         hydrostatic: scene.physics.free_surface.then(|| (g, scene.domain.y[0] + depth(scene))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene;
+
+    /// A nozzle slot in a wall: its buffer replaces the wall over the slot, the wall closes
+    /// around it, and the buffer fills the slot's lattice rows to the wall's depth.
+    #[test]
+    fn slot_in_wall_replaces_the_wall() {
+        let sc = scene::load("free-jet", &[]).unwrap().scene;
+        let c0 = sound_speed(&sc);
+        let p = build_particles(&sc, c0);
+        let [b0, b1] = sc.inflow[0].span;
+        let in_slot = |i: usize| p.x[i] < sc.domain.x[0] && p.y[i] > b0 && p.y[i] < b1;
+        let walls_in_slot = (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && in_slot(i)).count();
+        let walls_beside =
+            (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && p.x[i] < sc.domain.x[0]).count();
+        let buffer = (0..p.len()).filter(|&i| p.kind[i] == Kind::Inflow).count();
+        let layers = wall_layers(&sc);
+        let rows = ((b1 - b0) / sc.resolution.dx).round() as usize;
+        assert_eq!(walls_in_slot, 0);
+        assert!(walls_beside > 0);
+        assert_eq!(buffer, layers * rows);
+        assert!((0..p.len()).filter(|&i| p.kind[i] == Kind::Inflow).all(in_slot));
     }
 }
