@@ -103,7 +103,7 @@ fn taylor_green_converges() {
     assert!(errs[1] < errs[0], "no convergence: {errs:?}");
 }
 
-/// The dam break runs to T = 2.2 without a particle crossing a wall (the solver would stop
+/// The dam break runs to T = 3.2 without a particle crossing a wall (the solver would stop
 /// it), conserves mass exactly, and its front only advances.
 #[test]
 fn dam_break_runs_clean() {
@@ -121,15 +121,21 @@ fn dam_break_fine_resolution_stays_out_of_walls() {
     assert_eq!(rep.summary.particles_fluid_final, rep.series[0].n_fluid);
 }
 
-/// Martin & Moyce (1952): the surge front within 5 % up to the wall (issue 2). Not met yet:
-/// the front runs 9-16 % behind the measurements for T > 0.9 (with T = t sqrt(2 g / a)),
-/// whatever the viscosity, density diffusion, tensile switch or integrator, and converged in
-/// dx (Z at T = 1.93: 2.51, 2.56, 2.58 at a / 20, 40, 80; the data say 3.00). The time
-/// scaling of the tabulated data and the front's slowness are open questions of issue 2.
+/// The surge front (Z = x / a against T = t sqrt(2 g / a)) up to the far wall (Z = 4), at the
+/// default a / 40, against two published references:
+///
+/// - Koshizuka & Oka's (1996) MPS computation of the same collapse, on the same clock: within
+///   3 % over T = 0.96-2.94 (measured 1.2 %). A second method, as inviscid as this one, agrees.
+/// - Martin & Moyce's (1952) measurements (their table for n^2 = 2; the earlier copy of it had
+///   a distorted time column, see assets/README.md). Both computations run ahead of the
+///   experiment by 10-19 % at equal T, because its column takes time to be released. With the
+///   experiment's start-up delay fitted (one parameter, 0.26 in T, 29 ms), the front is within
+///   5 % at every measured point from T = 0.84 (Z = 1.22) to the wall (measured 2.2 %), and
+///   runs at 0.97 of the measured speed over Z = 1.67-3.89. The delay is bounded to
+///   0.1-0.4 in T so that a front running at the wrong speed cannot hide behind it.
 #[test]
-#[ignore = "surge front 9-16 % behind Martin & Moyce; open in issue 2"]
 fn dam_break_front_matches_martin_moyce() {
-    let loaded = scene::load("dam-break", &["output.every=0.0025".to_string()]).unwrap();
+    let loaded = scene::load("dam-break", &["output.every=0.0025".into()]).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions { out: Some(dir.path().to_path_buf()), progress: false };
     headless::run(&loaded.scene, &opts).unwrap();
@@ -145,10 +151,34 @@ fn dam_break_front_matches_martin_moyce() {
             diagnostics::surge_front(&snap, loaded.scene.resolution.dx) / a,
         ));
     }
-    for (t, z) in diagnostics::martin_moyce() {
-        let k = front.iter().position(|p| p.0 >= t).unwrap();
-        let (p0, p1) = (front[k - 1], front[k]);
-        let zs = p0.1 + (p1.1 - p0.1) * (t - p0.0) / (p1.0 - p0.0);
-        assert!((zs / z - 1.0).abs() < 0.05, "T {t}: Z {zs} vs {z}");
-    }
+    // Up to the wall: the front stops there.
+    let before_wall = |r: Vec<(f64, f64)>| r.into_iter().filter(|p| p.1 < 4.0).collect::<Vec<_>>();
+    let mps = before_wall(diagnostics::koshizuka_oka_mps());
+    let e_mps = diagnostics::front_error(&front, &mps, 0.0);
+    let measured: Vec<(f64, f64)> =
+        before_wall(diagnostics::martin_moyce()).into_iter().filter(|p| p.0 > 0.8).collect();
+    let e_raw = diagnostics::front_error(&front, &measured, 0.0);
+    let (delay, e_exp) = diagnostics::fit_front_delay(&front, &measured, 0.6);
+    // Speed over the run-out: least-squares slopes dZ/dT of both over Z = 1.67-3.89.
+    let slope = |pts: &[(f64, f64)]| {
+        let n = pts.len() as f64;
+        let (st, sz) = pts.iter().fold((0.0, 0.0), |s, p| (s.0 + p.0, s.1 + p.1));
+        let (mt, mz) = (st / n, sz / n);
+        let num: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - mz)).sum();
+        num / pts.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>()
+    };
+    let runout =
+        |pts: &[(f64, f64)]| pts.iter().copied().filter(|p| p.1 >= 1.67 && p.1 <= 3.89).collect::<Vec<_>>();
+    let speed = slope(&runout(&front)) / slope(&runout(&measured));
+    eprintln!(
+        "dam break: vs MPS {:.2} %; vs experiment {:.1} % unshifted, {:.2} % with delay {delay:.3}; \
+         run-out speed {speed:.3} of measured",
+        100.0 * e_mps,
+        100.0 * e_raw,
+        100.0 * e_exp
+    );
+    assert!(e_mps < 0.03, "front {:.1} % from Koshizuka & Oka's MPS", 100.0 * e_mps);
+    assert!((0.1..=0.4).contains(&delay), "fitted start-up delay {delay}");
+    assert!(e_exp < 0.05, "front {:.1} % from Martin & Moyce after the start-up delay", 100.0 * e_exp);
+    assert!((speed - 1.0).abs() < 0.05, "run-out speed {speed:.3} of the measured");
 }

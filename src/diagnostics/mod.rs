@@ -61,16 +61,59 @@ pub fn surface_level(s: &Snapshot, x0: f64, x1: f64, dx: f64) -> f64 {
         + 0.5 * dx
 }
 
-/// Martin & Moyce (1952), the 2:1 column's surge front: (T, Z) pairs (assets/).
+/// Martin & Moyce (1952), the 2:1 column's measured surge front: (T, Z) pairs, Z = x / a,
+/// T = t sqrt(2 g / a) (assets/README.md gives the table's source and checks).
 pub fn martin_moyce() -> Vec<(f64, f64)> {
-    include_str!("../../assets/martin-moyce-1952-surge-front.csv")
-        .lines()
+    table(include_str!("../../assets/martin-moyce-1952-surge-front.csv"))
+}
+
+/// Koshizuka & Oka (1996), the same 2:1 collapse computed with MPS: (T, Z) pairs as above.
+pub fn koshizuka_oka_mps() -> Vec<(f64, f64)> {
+    table(include_str!("../../assets/koshizuka-oka-1996-mps-surge-front.csv"))
+}
+
+/// A two-column CSV table with a header line.
+fn table(text: &str) -> Vec<(f64, f64)> {
+    text.lines()
         .skip(1)
         .filter_map(|l| {
             let (t, z) = l.split_once(',')?;
             Some((t.trim().parse().ok()?, z.trim().parse().ok()?))
         })
         .collect()
+}
+
+/// Linear interpolation of a curve sampled at increasing abscissae; `None` outside it.
+pub fn interpolate(curve: &[(f64, f64)], t: f64) -> Option<f64> {
+    let k = curve.iter().position(|p| p.0 >= t)?;
+    if k == 0 {
+        return (curve[0].0 == t).then_some(curve[0].1);
+    }
+    let (p0, p1) = (curve[k - 1], curve[k]);
+    Some(p0.1 + (p1.1 - p0.1) * (t - p0.0) / (p1.0 - p0.0))
+}
+
+/// Largest relative error max_k |Z_sim(T_k - delay) / Z_k - 1| of a simulated front against
+/// reference points (T_k, Z_k), the simulation started `delay` later than the reference's
+/// clock. Points the simulation does not reach count as infinite error.
+pub fn front_error(sim: &[(f64, f64)], reference: &[(f64, f64)], delay: f64) -> f64 {
+    reference
+        .iter()
+        .map(|&(t, z)| interpolate(sim, t - delay).map_or(f64::INFINITY, |zs| (zs / z - 1.0).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The delay in [0, max_delay] (searched in steps of 0.005) that minimises [`front_error`],
+/// and that error: the one-parameter fit of an experiment's start-up (a released column
+/// does not start at the instant its clock does) before the shapes of the curves are compared.
+pub fn fit_front_delay(sim: &[(f64, f64)], reference: &[(f64, f64)], max_delay: f64) -> (f64, f64) {
+    let steps = (max_delay / 0.005).round() as usize;
+    (0..=steps)
+        .map(|k| {
+            let d = k as f64 * 0.005;
+            (d, front_error(sim, reference, d))
+        })
+        .fold((0.0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
 }
 
 /// Observed order of convergence between errors e1 at spacing dx1 and e2 at dx2.
@@ -80,4 +123,22 @@ pub fn observed_order(dx1: f64, e1: f64, dx2: f64, e2: f64) -> f64 {
 
 fn fluid(s: &Snapshot) -> impl Iterator<Item = usize> + '_ {
     (0..s.len()).filter(|&i| s.kind[i] == Kind::Fluid)
+}
+
+#[cfg(test)]
+mod front_tests {
+    use super::*;
+
+    /// A front that runs 0.2 behind a reference is recovered with its delay and no error.
+    #[test]
+    fn fitted_delay_recovers_a_shift() {
+        let sim: Vec<(f64, f64)> =
+            (0..400).map(|k| (k as f64 * 0.01, 1.0 + (k as f64 * 0.01).powi(2))).collect();
+        let reference: Vec<(f64, f64)> =
+            [1.0, 1.5, 2.0, 2.5].iter().map(|&t: &f64| (t, 1.0 + (t - 0.2).powi(2))).collect();
+        let (d, e) = fit_front_delay(&sim, &reference, 0.5);
+        assert!((d - 0.2).abs() < 1e-9 && e < 1e-3, "delay {d}, error {e}");
+        assert!(front_error(&sim, &reference, 0.0) > 0.1);
+        assert_eq!(front_error(&sim, &[(9.0, 1.0)], 0.0), f64::INFINITY);
+    }
 }

@@ -17,6 +17,11 @@ use crate::scene::{Integrator, Scene, Side};
 /// unstable: ten times the 1 % the sound-speed rule aims at.
 pub const MAX_DENSITY_ERROR: f64 = 0.1;
 
+/// Steps the neighbour skin is sized for where lists are kept over steps. `jetsph bench` at
+/// 100k particles (h/dx = 1.33): 4.17e6 particle-updates/s sized for 1 step, 4.55e6 for 2,
+/// 5.00e6 for 3, 4.95e6 for 4, 4.44e6 for 6 (longer lists cost more than the searches saved).
+const SKIN_STEPS: f64 = 3.0;
+
 /// Why a run was stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("unstable at t = {t:.6} s (step {step}): {what}")]
@@ -74,6 +79,12 @@ pub struct Solver {
     /// Width added to the kernel support in the cells of the coming step, and of this one.
     skin: f64,
     skin_used: f64,
+    /// Positions when the lists were last built, and the largest displacement from them
+    /// at the start of this step: lists are kept over steps while it stays within the skin.
+    built_at: Vec<[f64; 2]>,
+    moved: f64,
+    /// Displacement bound of the last step (for deciding whether its successor fits).
+    last_reach: f64,
     mass_in: f64,
     mass_out: f64,
     /// Mass in through the nozzle (part of mass_in), and particles created and deleted.
@@ -139,6 +150,9 @@ impl Solver {
             dt: 0.0,
             skin: 0.2 * h,
             skin_used: 0.2 * h,
+            built_at: Vec::new(),
+            moved: 0.0,
+            last_reach: 0.0,
             mass_in: 0.0,
             mass_out: 0.0,
             mass_jet: 0.0,
@@ -243,7 +257,14 @@ impl Solver {
     }
 
     pub fn snapshot(&self) -> Snapshot {
-        self.parts.snapshot(self.t, self.step)
+        let mut s = self.parts.snapshot(self.t, self.step);
+        // Between list rebuilds positions run on past a periodic side (see `keeps_lists`).
+        let (ax, ay) = (self.grid.ax, self.grid.ay);
+        if ax.periodic || ay.periodic {
+            s.x.iter_mut().for_each(|x| *x = ax.wrap(*x));
+            s.y.iter_mut().for_each(|y| *y = ay.wrap(*y));
+        }
+        s
     }
 
     /// Fluid totals, summed in fixed chunks so the result is the same on any thread count.
@@ -282,12 +303,53 @@ impl Solver {
     /// and the grid serves every stage of the step.
     fn sort_by_cell(&mut self) {
         let t0 = std::time::Instant::now();
+        if self.keeps_lists() {
+            self.wrap_positions();
+        }
         self.skin_used = self.skin;
         self.grid.set_range(self.model.kernel.support() + self.skin);
         let order = self.grid.sort(&self.parts.x, &self.parts.y);
         self.parts.permute(order, &mut self.scratch);
         self.grid.build_lists(&self.parts.x, &self.parts.y);
+        let p = &self.parts;
+        self.built_at.clear();
+        self.built_at.extend(p.x.iter().zip(&p.y).map(|(&x, &y)| [x, y]));
+        self.moved = 0.0;
         self.work.time_neighbours += t0.elapsed().as_secs_f64();
+    }
+
+    /// Whether the neighbour lists may be kept from one step to the next: only where no
+    /// open boundary creates, deletes or re-kinds particles between steps. There positions
+    /// are wrapped into a periodic box only at a rebuild (the lists' image shifts assume
+    /// positions continuous since it), and snapshots wrap their copies.
+    fn keeps_lists(&self) -> bool {
+        self.zones.is_empty() && self.open_sides.is_empty()
+    }
+
+    /// Sorts and rebuilds the lists unless they still hold every pair within 2h: each
+    /// particle has moved less than half the skin since the build, with room for the coming
+    /// step (taken as long as the last; the step is cut to fit if it is longer). Keeping them
+    /// saves the neighbour search, a quarter of a step, on most steps of a validation scene.
+    fn refresh_neighbours(&mut self) {
+        if self.keeps_lists() && self.built_at.len() == self.parts.len() && self.step > 0 {
+            let t0 = std::time::Instant::now();
+            let (ax, ay, b) = (self.grid.ax, self.grid.ay, &self.built_at);
+            let p = &self.parts;
+            let d2 = (0..p.len())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|i| {
+                    let (dx, dy) = (ax.delta(p.x[i] - b[i][0]), ay.delta(p.y[i] - b[i][1]));
+                    dx * dx + dy * dy
+                })
+                .reduce(|| 0.0, f64::max);
+            self.moved = d2.sqrt();
+            self.work.time_neighbours += t0.elapsed().as_secs_f64();
+            if self.moved + 1.5 * self.last_reach <= 0.5 * self.skin_used {
+                return;
+            }
+        }
+        self.sort_by_cell();
     }
 
     /// One evaluation of the right-hand side at the current state into `self.rates`.
@@ -330,18 +392,20 @@ impl Solver {
         [p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i]]
     }
 
-    /// Largest |v| and |a| over the fluid (rates must be current).
+    /// Largest |v| and |a| over the fluid (rates must be current). Squares are compared and
+    /// one root taken at the end: libm's `hypot` per particle cost 3 % of a step.
     fn maxima(&self) -> (f64, f64) {
         let p = &self.parts;
-        (0..p.len())
+        let (v2, a2) = (0..p.len())
             .into_par_iter()
             .with_min_len(4096)
             .filter(|&i| p.kind[i] != Kind::Wall)
             .map(|i| {
                 let r = &self.rates[i];
-                (p.u[i].hypot(p.v[i]), r[0].hypot(r[1]))
+                (p.u[i] * p.u[i] + p.v[i] * p.v[i], r[0] * r[0] + r[1] * r[1])
             })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        (v2.sqrt(), a2.sqrt())
     }
 
     /// Advances by one adaptive step, never past `t_max`. On instability the state is left as
@@ -354,7 +418,7 @@ impl Solver {
         };
         self.follow_sound_speed();
         self.finish_lane_ramps();
-        self.sort_by_cell();
+        self.refresh_neighbours();
         self.evaluate();
         let (v_max, a_max) = self.maxima();
         let h = self.model.kernel.h();
@@ -372,10 +436,14 @@ impl Solver {
         // next step's skin to what this one needed.
         // Shifting adds at most 0.05 dx to a particle's displacement.
         let shift = if self.shifting { 0.05 * self.dx } else { 0.0 };
+        // Where lists are kept over steps, the skin is sized for about three of them.
         let reach = |dt: f64| dt * (v_max + a_max * dt) + shift;
-        self.skin = (3.3 * reach(dt)).clamp(0.1 * h, 0.5 * h);
-        if 3.0 * reach(dt) > self.skin_used {
-            let c = self.skin_used / 3.0 - shift;
+        let steps = if self.keeps_lists() { SKIN_STEPS } else { 1.0 };
+        self.skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, 0.5 * h);
+        // 1.5 reach within what is left of half the skin (the whole third of it after a build).
+        let room = (0.5 * self.skin_used - self.moved) / 1.5;
+        if reach(dt) > room {
+            let c = room - shift;
             dt = dt.min(2.0 * c / (v_max + (v_max * v_max + 4.0 * a_max * c).sqrt()));
         }
         if self.t + dt > t_max {
@@ -440,7 +508,10 @@ impl Solver {
             self.shift = shift;
             self.work.time_sums += t1.elapsed().as_secs_f64();
         }
-        self.wrap_positions();
+        if !self.keeps_lists() {
+            self.wrap_positions();
+        }
+        self.last_reach = dt * (v_max + a_max * dt) + shift;
         self.work.time_integrate += int_time;
         self.t += dt;
         self.dt = dt;
@@ -823,7 +894,7 @@ impl Solver {
         let ((x0, x1), (y0, y1)) =
             ((self.domain.0[0], self.domain.0[1]), (self.domain.1[0], self.domain.1[1]));
         let [left, right, bottom, top] = self.sides;
-        let (s0, skin) = (&self.s0, self.skin_used);
+        let (b, skin) = (&self.built_at, self.skin_used);
         // Leaving through a periodic side re-enters; through an open one is the zones' business.
         let closed = |s: Side| !matches!(s, Side::Periodic | Side::Open);
         let bad = (0..p.len())
@@ -835,7 +906,8 @@ impl Solver {
                 }
                 let (x, y) = (p.x[i], p.y[i]);
                 let at = || format!("fluid particle {} at ({x:.4}, {y:.4}) m", p.id[i]);
-                let moved = self.grid.ax.delta(x - s0[i][0]).hypot(self.grid.ay.delta(y - s0[i][1]));
+                let (mx, my) = (self.grid.ax.delta(x - b[i][0]), self.grid.ay.delta(y - b[i][1]));
+                let moved = (mx * mx + my * my).sqrt();
                 let what = if ![x, y, p.u[i], p.v[i], p.rho[i]].iter().all(|v| v.is_finite()) {
                     format!("{}: non-finite state (u = {}, v = {}, rho = {})", at(), p.u[i], p.v[i], p.rho[i])
                 } else if (p.rho[i] - rho0).abs() > MAX_DENSITY_ERROR * rho0 {
@@ -847,7 +919,7 @@ impl Solver {
                         100.0 * MAX_DENSITY_ERROR
                     )
                 } else if moved > 0.5 * skin {
-                    format!("{}: moved {moved:.3e} m in one step, beyond the neighbour skin", at())
+                    format!("{}: moved {moved:.3e} m since the neighbour lists were built, beyond half their skin", at())
                 } else if let Some(side) = [
                     (x < x0 && closed(left), "left"),
                     (x > x1 && closed(right), "right"),
