@@ -14,6 +14,8 @@ struct JetRun {
     j: Vec<f64>,
     /// (u_c - Ua) / (U0 - Ua), u_c the interpolated centreline (maximum) velocity.
     u_c: Vec<f64>,
+    /// Velocity half-width / b (of the excess over the current in a coflow).
+    half: Vec<f64>,
     /// The nozzle's mass flux over the window / (rho0 U0 b).
     mass_flux: f64,
     /// Fluid particles at the window's end over those at its start.
@@ -29,7 +31,8 @@ fn run(case: &str, set: &[&str], ambient: f64, window: [f64; 2], stations: &[f64
     sim.run_to(window[0]).unwrap();
     let (m0, n0) = (sim.mass_jet(), sim.totals().n_fluid);
     let exit = sim.jet_exit().unwrap();
-    let (mut j, mut u_c) = (vec![0.0; stations.len()], vec![0.0; stations.len()]);
+    let (mut j, mut u_c, mut half) =
+        (vec![0.0; stations.len()], vec![0.0; stations.len()], vec![0.0; stations.len()]);
     let samples = 20;
     for k in 0..=samples {
         sim.run_to(window[0] + (window[1] - window[0]) * k as f64 / samples as f64).unwrap();
@@ -43,15 +46,19 @@ fn run(case: &str, set: &[&str], ambient: f64, window: [f64; 2], stations: &[f64
                 .unwrap_or_else(|| panic!("{case}: no jet section at {sb} b, t = {}", sim.time()));
             j[i] += jk / (u0 * (u0 - ambient) * b) / (samples + 1) as f64;
             u_c[i] += (sec.u_max - ambient) / (u0 - ambient) / (samples + 1) as f64;
+            half[i] += sec.half_width / b / (samples + 1) as f64;
         }
     }
     let mass_flux = (sim.mass_jet() - m0) / (window[1] - window[0]) / (sc.fluid.rho0 * u0 * b);
     let n_ratio = sim.totals().n_fluid as f64 / n0 as f64;
     for (i, s) in stations.iter().enumerate() {
-        eprintln!("{case}: s = {s:4.1} b: J / J0 = {:.4}, excess centreline velocity {:.4}", j[i], u_c[i]);
+        eprintln!(
+            "{case}: s = {s:4.1} b: J / J0 = {:.4}, excess centreline velocity {:.4}, half-width {:.3} b",
+            j[i], u_c[i], half[i]
+        );
     }
     eprintln!("{case}: nozzle mass flux {mass_flux:.4} rho0 U0 b; fluid count ratio {n_ratio:.4}");
-    JetRun { j, u_c, mass_flux, n_ratio }
+    JetRun { j, u_c, half, mass_flux, n_ratio }
 }
 
 fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
@@ -108,6 +115,48 @@ fn coflow_jet_keeps_its_momentum_and_decays() {
     let u = &near_j.u_c[1..];
     assert!(u.windows(2).all(|w| w[1] < w[0]), "excess velocity not monotonic: {u:?}");
     assert!(u[u.len() - 1] > 0.0 && u[u.len() - 1] < 0.5, "{u:?}");
+    coflow_laws(&stations, &near_j);
+}
+
+/// The coflow jet's excess velocity and width against the laws of physics.md section 8
+/// (Bradbury & Riley 1967): with l_M = U0 (U0 - Ua) b / Ua^2 (6 b here), a free jet for
+/// x << l_M and a wake for x >> l_M, (u_c - Ua) / Ua = C (l_M / x)^(1/2), width ~ (l_M x)^(1/2).
+/// Log-log slopes from the nozzle (a virtual origin fitted over these short ranges ran off to
+/// the end of its search range) over the near field (2-6 b) and the far field (10-30 b).
+/// Measured: near field -0.106 and 0.151 (the potential core: there is no free-jet stretch,
+/// as l_M is as short as the core); far field -0.591 and 0.578 against the wake's -1/2 and
+/// 1/2, C = 1.67-1.90 over 10-30 b. The far exponents must be within 0.2 of the wake's.
+fn coflow_laws(stations: &[f64], r: &JetRun) {
+    let sc = scene::load("coflow-jet", &[]).unwrap().scene;
+    let jet = sc.jet.unwrap();
+    let (u0, ua) = (jet.velocity, sc.init.u0);
+    let l_m = u0 * (u0 - ua) / (ua * ua); // in slot widths
+    // Least-squares slope of ln y on ln x over stations in [lo, hi].
+    let slope = |lo: f64, hi: f64, y: &dyn Fn(usize) -> f64| {
+        let k: Vec<usize> = (0..stations.len()).filter(|&i| stations[i] >= lo && stations[i] <= hi).collect();
+        let (lx, ly): (Vec<f64>, Vec<f64>) = k.iter().map(|&i| (stations[i].ln(), y(i).ln())).unzip();
+        let n = lx.len() as f64;
+        let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+        let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+        sxy / lx.iter().map(|a| (a - mx).powi(2)).sum::<f64>()
+    };
+    let excess = |i: usize| r.u_c[i] * (u0 - ua) / ua;
+    let width = |i: usize| r.half[i];
+    let (near_u, near_b) = (slope(2.0, 6.0, &excess), slope(2.0, 6.0, &width));
+    let (far_u, far_b) = (slope(10.0, 30.0, &excess), slope(10.0, 30.0, &width));
+    let c: Vec<f64> = (0..stations.len())
+        .filter(|&i| stations[i] >= 10.0)
+        .map(|i| excess(i) * (stations[i] / l_m).sqrt())
+        .collect();
+    eprintln!(
+        "coflow-jet: l_M = {l_m:.1} b; near field 2-6 b: (u_c - Ua) ~ x^{near_u:.3}, width ~ x^{near_b:.3} \
+         (free jet: -1/2 and 1 turbulent, -1/3 and 2/3 laminar); far field 10-30 b: (u_c - Ua) ~ x^{far_u:.3}, \
+         width ~ x^{far_b:.3} (wake: -1/2 and 1/2), wake constant C = {c:.3?}"
+    );
+    assert!(
+        (far_u + 0.5).abs() < 0.2 && (far_b - 0.5).abs() < 0.2,
+        "far field {far_u}, {far_b} against the wake's -1/2, 1/2"
+    );
 }
 
 /// The free jet's near field, 2-8 b (the head of the starting jet passes 10 b at about 7 s),
