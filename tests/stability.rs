@@ -250,15 +250,21 @@ fn tank_bottom_jet_long_run(n: f64) {
     assert!((level_worst / depth - 1.0).abs() < 0.01, "mean level {level_worst} m at t = {t_worst} s");
 }
 
-/// Fifty transit times (10 s; 16 min of one core): run with
+/// Fifty transit times (10 s; 10-16 min): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS as measured (the same steps, `jetsph tank-bottom-jet --no-window --threads 1
-/// --t-end 10 --set output.every=0.5 --out DIR`, 90358 steps, 982 s wall): stable to the end
-/// and mass booked exactly (balance 1.4e-13), but the tank sloshes through its open ends.
-/// Fluid count / start: 1.013 at 0.5 s (the rise of the jet's hump, first past 1 %), 0.983 at
-/// 5 s, 0.968 at 6.5 s, 1.046 at 7 s, 1.081 at 10 s; far level / H: 0.990 at 1 s, 0.989 at
-/// 4 s (first past 1 %), 0.976 at 5 s, 0.967 at 6.5 s, 1.041 at 7 s, 1.066 at 10 s. The open
-/// ends hold the level only to 3-8 % over 10 s, growing: the bound stands (issue 5).
+/// FAILS as measured (the same steps, `jetsph tank-bottom-jet --no-window --t-end 10 --set
+/// output.every=0.5 --out DIR`, 90321 steps, 601 s wall on two cores): stable to the end and
+/// mass booked exactly. The open ends now radiate long waves (`open_boundary::radiate`): the
+/// start-up seiche that a fixed level reflected is gone, and for 20 transit times the tank
+/// holds (fluid count / start 0.991-1.008 to 4 s, far level 0.993-1.008 H to 3.5 s). From 4-5 s
+/// the jet's recirculation reaches the ends and they exchange fluid in two layers (out at
+/// 0.2 m/s along the surface, back in at 0.1-0.2 m/s along the bed); the net outflow of one end
+/// then falls to 0.01 m/s against the 0.05 m/s that carries the nozzle's flux out, and the
+/// tank fills: count 0.982 at 5 s, 1.051 at 9.5 s, 1.038 at 10 s; far level 0.973-1.046 H.
+/// With the ends at a fixed level (before) it was 0.968-1.081 and 0.967-1.066. Tried and
+/// dropped: a total-pressure inlet (inflow at the imposed pressure less rho0 u_n^2 / 2) held
+/// the count within 2 % to 8 s but let a particle through the bed at the inflow's corner at
+/// 8.5 s. The bound stands (issue 5).
 #[test]
 #[ignore = "50 transit times take 15-30 minutes"]
 fn tank_bottom_jet_fifty_transit_times() {

@@ -61,6 +61,9 @@ pub struct Zone {
     pub nozzle: bool,
     /// Lanes of a moving nozzle that are opening or closing.
     pub ramps: Vec<LaneRamp>,
+    /// A pressure zone under a free surface: the elevation of its imposed level over the
+    /// scene's (m), which lets long waves leave ([`radiate`]).
+    pub surface: f64,
 }
 
 /// One lattice lane of a moving nozzle, opening or closing: its inflow speed's gain goes from
@@ -148,6 +151,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: 1.0,
             nozzle: true,
             ramps: Vec::new(),
+            surface: 0.0,
         });
     }
     for z in &scene.inflow {
@@ -168,6 +172,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: z.tracer,
             nozzle: false,
             ramps: Vec::new(),
+            surface: 0.0,
         });
     }
     let others = scene
@@ -193,6 +198,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: 0.0,
             nozzle: false,
             ramps: Vec::new(),
+            surface: 0.0,
         });
     }
     out
@@ -287,8 +293,14 @@ pub struct ImposedPressure {
 
 impl ImposedPressure {
     pub fn at(&self, y: f64) -> (f64, f64) {
+        self.under(y, 0.0)
+    }
+
+    /// As [`Self::at`] under a level raised by `surface` (m).
+    pub fn under(&self, y: f64, surface: f64) -> (f64, f64) {
         let p = match self.hydrostatic {
-            Some((g, level)) if y < level => {
+            Some((g, level)) if y < level + surface => {
+                let level = level + surface;
                 self.rho0 * self.c0 * self.c0 * (g * (level - y) / (self.c0 * self.c0)).exp_m1()
             }
             _ => 0.0,
@@ -396,6 +408,48 @@ pub fn extrapolate_buffers(
         } else if let Some(p) = p {
             parts.p[i] = p;
             parts.rho[i] = density(p, rho0, c0);
+        }
+    }
+}
+
+/// Lets long surface waves leave through the pressure zones under a free surface. Each zone's
+/// imposed level rides at
+/// ```text
+/// eta_b = sqrt(H / g) (u_out - u_ext)
+/// ```
+/// over the scene's (Flather's radiation condition for shallow water): u_out is the strip's
+/// mean outward speed (it copies the fluid's next to it), u_ext the outflow that carries the
+/// inflows' volume flux out (their flux now, over the zones' water depth). A wave leaving
+/// carries u = eta sqrt(g / H), which this level matches, so it passes out. At a fixed level
+/// it reflected whole: the jet's start set the tank seiching through its ends (2 % of its
+/// volume in and out in a tank twice as long). With u_ext the ends drain what the nozzle
+/// brings from the jet's start, so the volume holds; with a slow mean of u_out in its place
+/// the level rode sqrt(H / g) u_out (3 % of H) high for as long as the mean took to follow.
+/// A nozzle off the tank's centre splits its outflow unevenly: the ends' levels then differ
+/// by sqrt(H / g) times the difference (1.4 mm for 1 cm/s).
+pub fn radiate(parts: &Particles, zones: &mut [Zone], imposed: &ImposedPressure, depth: f64, t: f64) {
+    let Some((g, _)) = imposed.hydrostatic else { return };
+    let open = zones.iter().filter(|z| z.kind == ZoneKind::Pressure).count();
+    if open == 0 {
+        return;
+    }
+    let q_in: f64 = zones
+        .iter()
+        .filter(|z| z.kind == ZoneKind::Inflow)
+        .map(|z| z.mean_speed(t) * (z.span[1] - z.span[0]))
+        .sum();
+    let u_ext = q_in / (open as f64 * depth);
+    let k = (depth / g).sqrt();
+    for z in zones.iter_mut().filter(|z| z.kind == ZoneKind::Pressure) {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for i in 0..parts.len() {
+            if parts.kind[i] == Kind::Outflow && z.holds(parts.x[i], parts.y[i]) {
+                sum -= parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
+                n += 1;
+            }
+        }
+        if n > 0 {
+            z.surface = k * (sum / n as f64 - u_ext);
         }
     }
 }
@@ -512,12 +566,14 @@ pub fn exchange(
         if kind == Kind::Wall {
             continue;
         }
+        let (x, y) = (parts.x[i], parts.y[i]);
         if kind == Kind::Outflow {
-            let (p, rho) = imposed.at(parts.y[i]);
+            let surface =
+                zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y)).map_or(0.0, |z| z.surface);
+            let (p, rho) = imposed.under(y, surface);
             parts.p[i] = p;
             parts.rho[i] = rho;
         }
-        let (x, y) = (parts.x[i], parts.y[i]);
         match kind {
             Kind::Inflow => {
                 let Some(z) = zones.iter().find(|z| z.kind == ZoneKind::Inflow && z.near(x, y)) else {
@@ -555,7 +611,7 @@ pub fn exchange(
                         // a stack crossing in as fluid blew the fluid apart (free-jet, t = 9.6 s).
                         if z.kind == ZoneKind::Pressure && strip.free(bx, by, 0.5 * dx) {
                             strip.insert(bx, by);
-                            let (p, rho) = imposed.at(by);
+                            let (p, rho) = imposed.under(by, z.surface);
                             born.push(ParticleInit {
                                 x: bx,
                                 y: by,
@@ -583,12 +639,12 @@ pub fn exchange(
                         continue;
                     }
                     ex.mass_out += parts.mass[i];
-                    if zones
+                    if let Some(z) = zones
                         .iter()
-                        .any(|z| z.kind != ZoneKind::Inflow && z.edge == side.edge && z.covers(tau))
+                        .find(|z| z.kind != ZoneKind::Inflow && z.edge == side.edge && z.covers(tau))
                     {
                         parts.kind[i] = Kind::Outflow;
-                        let (p, rho) = imposed.at(y);
+                        let (p, rho) = imposed.under(y, z.surface);
                         parts.p[i] = p;
                         parts.rho[i] = rho;
                     } else {
@@ -689,5 +745,35 @@ mod tests {
         assert_eq!(p.kind, vec![Kind::Fluid, Kind::Outflow, Kind::Outflow]);
         assert_eq!((ex.mass_in, ex.mass_out), (m, m));
         assert!((p.x[2] - (p.x[0] + 0.03)).abs() < 1e-12, "refilled one buffer length out");
+    }
+
+    /// The tank's right pressure strip flowing out at the nozzle's share plus 1 cm/s raises its
+    /// level by sqrt(H / g) x 1 cm/s; at exactly the share it stays level; without a free
+    /// surface nothing moves.
+    #[test]
+    fn pressure_zone_level_radiates_the_excess_outflow() {
+        let sc = scene::load("tank-bottom-jet", &[]).unwrap().scene;
+        let mut z = zones(&sc, 0.02);
+        let (h, g) = (0.2, 9.81);
+        let imposed = ImposedPressure { rho0: 1000.0, c0: 14.0, hydrostatic: Some((g, h)) };
+        let u_ext = 1.0 * 0.02 / (2.0 * h); // U0 b over the two ends' depth
+        let strip = |u: f64| {
+            let mut p = Particles::default();
+            for k in 0..10 {
+                let mut q =
+                    ParticleInit::at_rest(0.505, 0.01 + 0.02 * k as f64, 0.0, 1000.0, 0.005, Kind::Outflow);
+                q.u = u;
+                p.push(q);
+            }
+            p
+        };
+        let right = z.iter().position(|z| z.kind == ZoneKind::Pressure && z.edge == Edge::Right).unwrap();
+        radiate(&strip(u_ext + 0.01), &mut z, &imposed, h, 10.0);
+        assert!((z[right].surface - (h / g).sqrt() * 0.01).abs() < 1e-12, "{}", z[right].surface);
+        radiate(&strip(u_ext), &mut z, &imposed, h, 10.0);
+        assert!(z[right].surface.abs() < 1e-12);
+        let still = ImposedPressure { hydrostatic: None, ..imposed };
+        radiate(&strip(u_ext + 0.01), &mut z, &still, h, 10.0);
+        assert!(z[right].surface.abs() < 1e-12);
     }
 }

@@ -528,6 +528,8 @@ impl Solver {
                 m.rho0,
                 m.c0,
             );
+            let depth = setup::depth(&self.scene);
+            open_boundary::radiate(&self.parts, &mut self.zones, &self.imposed, depth, self.t);
             let ex = open_boundary::exchange(
                 &mut self.parts,
                 &self.zones,
