@@ -68,9 +68,9 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.968, 0.983, 1.013, 1.019, 1.079 at 1-5 b; mass flux 1.011 rho0 U0 b
-/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.984 of the window's
-/// start at its end.
+/// Measured: J / J0 = 0.970, 0.959, 1.028, 0.996, 1.040 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.999 of the window's
+/// start at its end (0.984 before the open ends radiated long waves).
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -80,9 +80,9 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.055, 1.060; mass flux 1.000 rho0 U0 b.
-/// Further down J is not the jet's conserved quantity: it rises to 1.17 J0 at 3 b and 1.44 J0
-/// at 5 b (measured), while the jet, drawing on the water beside a nozzle that has no walls, pulls
+/// Measured: J / J0 = 1.045, 1.021; mass flux 1.000 rho0 U0 b; fluid count 0.997.
+/// Further down J is not the jet's conserved quantity: it rose to 1.17 J0 at 3 b and 1.44 J0
+/// at 5 b (measured with the open ends at a fixed level), while the jet, drawing on the water beside a nozzle that has no walls, pulls
 /// the surface down around it and the pressure inside it recovers from below hydrostatic on
 /// the way down (J plus the pressure-excess integral is the conserved flow force; the
 /// tank's acoustic pressure noise, +-200 Pa, swamped that integral when we tried).
