@@ -81,8 +81,8 @@ fn tank_bottom_jet_keeps_its_momentum() {
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
 /// Measured: J / J0 = 1.045, 1.021; mass flux 1.000 rho0 U0 b; fluid count 0.997.
-/// Further down J is not the jet's conserved quantity: it rose to 1.17 J0 at 3 b and 1.44 J0
-/// at 5 b (measured with the open ends at a fixed level), while the jet, drawing on the water beside a nozzle that has no walls, pulls
+/// Further down J is not the jet's conserved quantity: it rises to 1.15, 1.30, 1.38 J0 at 3, 4,
+/// 5 b (measured; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the jet, drawing on the water beside a nozzle that has no walls, pulls
 /// the surface down around it and the pressure inside it recovers from below hydrostatic on
 /// the way down (J plus the pressure-excess integral is the conserved flow force; the
 /// tank's acoustic pressure noise, +-200 Pa, swamped that integral when we tried).
