@@ -86,7 +86,10 @@ fn assert_refused(args: &[&str], must_name: &[&str]) {
 fn study_refuses_bad_input_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
-    assert_refused(&["study", "dam-break", "--out", d], &["dam-break", "no error measure", "taylor-green"]);
+    assert_refused(
+        &["study", "tank-bottom-jet", "--out", d],
+        &["tank-bottom-jet", "no error measure", "dam-break"],
+    );
     assert_refused(
         &["study", "hydrostatic", "--vary", "time.integrator=euler", "--out", d],
         &["time.integrator"],

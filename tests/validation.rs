@@ -135,31 +135,21 @@ fn dam_break_fine_resolution_stays_out_of_walls() {
 ///   0.1-0.4 in T so that a front running at the wrong speed cannot hide behind it.
 #[test]
 fn dam_break_front_matches_martin_moyce() {
-    let loaded = scene::load("dam-break", &["output.every=0.0025".into()]).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let opts = RunOptions { out: Some(dir.path().to_path_buf()), progress: false };
-    headless::run(&loaded.scene, &opts).unwrap();
-    let a: f64 = 0.25;
-    let scale = (2.0 * 9.81 / a).sqrt();
-    let index = std::fs::read_to_string(dir.path().join("snapshots/index.csv")).unwrap();
-    let mut front = Vec::new();
-    for line in index.lines().skip(1) {
-        let (file, t) = line.split_once(',').unwrap();
-        let snap = jetsph::output::read_snapshot_csv(&dir.path().join("snapshots").join(file)).unwrap();
-        front.push((
-            t.parse::<f64>().unwrap() * scale,
-            diagnostics::surge_front(&snap, loaded.scene.resolution.dx) / a,
-        ));
-    }
-    // Up to the wall: the front stops there.
-    let before_wall = |r: Vec<(f64, f64)>| r.into_iter().filter(|p| p.1 < 4.0).collect::<Vec<_>>();
-    let mps = before_wall(diagnostics::koshizuka_oka_mps());
-    let e_mps = diagnostics::front_error(&front, &mps, 0.0);
-    let measured: Vec<(f64, f64)> =
-        before_wall(diagnostics::martin_moyce()).into_iter().filter(|p| p.0 > 0.8).collect();
-    let e_raw = diagnostics::front_error(&front, &measured, 0.0);
-    let (delay, e_exp) = diagnostics::fit_front_delay(&front, &measured, 0.6);
+    let sc = scene::load("dam-break", &[]).unwrap().scene;
+    let sm = reference::reference("dam-break").unwrap().sampled.expect("a sampled measure");
+    let every = (sm.window[1] - sm.window[0]) / sm.intervals as f64;
+    let mut samples = Vec::new();
+    let rep = headless::run_observed(&sc, &RunOptions::default(), every, &mut |s| {
+        samples.push((sm.sample)(&sc, s).map_err(anyhow::Error::msg)?);
+        Ok(())
+    })
+    .unwrap();
+    assert!(rep.instability.is_none(), "{:?}", rep.instability);
+    let m = (sm.error)(&sc, &samples).unwrap();
+    let (e_exp, delay, e_raw, e_mps) = (m.error, m.extra[0].1, m.extra[1].1, m.extra[2].1);
     // Speed over the run-out: least-squares slopes dZ/dT of both over Z = 1.67-3.89.
+    let front: Vec<(f64, f64)> = samples.iter().map(|s| (s[0], s[1])).collect();
+    let measured = diagnostics::martin_moyce();
     let slope = |pts: &[(f64, f64)]| {
         let n = pts.len() as f64;
         let (st, sz) = pts.iter().fold((0.0, 0.0), |s, p| (s.0 + p.0, s.1 + p.1));

@@ -102,6 +102,20 @@ pub const REFERENCES: &[Reference] = &[
             error: free_jet_error,
         }),
     },
+    Reference {
+        scene: "dam-break",
+        measure: "largest relative surge-front error vs Martin & Moyce (1952), T = 0.84 to the wall, after a fitted start-up delay",
+        extra: &["delay_t", "error_unshifted", "error_vs_mps"],
+        fixed: &[],
+        resize: dx_only,
+        error: dam_break_last,
+        sampled: Some(Sampled {
+            window: [0.0, 0.36],
+            intervals: 144,
+            sample: dam_break_sample,
+            error: dam_break_error,
+        }),
+    },
 ];
 
 /// The free jet's study box: 20 b downstream, 6 b to each side (the near field, a tenth of
@@ -232,6 +246,53 @@ fn free_jet_error(_: &Scene, samples: &[Vec<f64>]) -> Result<Measured, String> {
 fn free_jet_last(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measured, String> {
     let exit = Solver::new(scene).jet_exit().ok_or("free-jet: the measure needs a nozzle")?;
     free_jet_error(scene, &[free_jet_fluxes(scene, last, &exit)?])
+}
+
+/// The dam break's column width a and the time scale sqrt(2 g / a) of Martin & Moyce's T.
+fn dam_break_scales(scene: &Scene) -> Result<(f64, f64), String> {
+    let block = scene.fluid.blocks.first().ok_or("dam-break: the measure needs the fluid column")?;
+    let a = block.x[1] - block.x[0];
+    let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+    Ok((a, (2.0 * g / a).sqrt()))
+}
+
+/// One sample of the surge front: [T, Z], T = t sqrt(2 g / a), Z its distance from the
+/// column's back wall over a.
+fn dam_break_sample(scene: &Scene, solver: &Solver) -> Result<Vec<f64>, String> {
+    let (a, scale) = dam_break_scales(scene)?;
+    let x0 = scene.fluid.blocks[0].x[0];
+    let front = super::surge_front(&solver.snapshot(), scene.resolution.dx);
+    Ok(vec![solver.time() * scale, (front - x0) / a])
+}
+
+/// The front's history against Martin & Moyce's measurements from T = 0.84 (Z = 1.22) to
+/// the wall, with the experiment's start-up delay fitted (0-0.6 in T: its column takes time
+/// to be released, and inviscid computations run 10-19 % ahead of it at equal T); also the
+/// unshifted error and the error against Koshizuka & Oka's MPS computation (no delay).
+fn dam_break_error(scene: &Scene, samples: &[Vec<f64>]) -> Result<Measured, String> {
+    let (a, _) = dam_break_scales(scene)?;
+    let wall = (scene.domain.x[1] - scene.fluid.blocks[0].x[0]) / a;
+    let front: Vec<(f64, f64)> = samples.iter().map(|s| (s[0], s[1])).collect();
+    let before_wall = |r: Vec<(f64, f64)>| r.into_iter().filter(|p| p.1 < wall).collect::<Vec<_>>();
+    let measured: Vec<(f64, f64)> =
+        before_wall(super::martin_moyce()).into_iter().filter(|p| p.0 > 0.8).collect();
+    let (delay, error) = super::fit_front_delay(&front, &measured, 0.6);
+    if !error.is_finite() {
+        return Err(
+            "dam-break: the run does not reach the front's last measured point (t_end too short?)".into()
+        );
+    }
+    let unshifted = super::front_error(&front, &measured, 0.0);
+    let mps = super::front_error(&front, &before_wall(super::koshizuka_oka_mps()), 0.0);
+    Ok(Measured {
+        error,
+        extra: vec![("delay_t", delay), ("error_unshifted", unshifted), ("error_vs_mps", mps)],
+    })
+}
+
+/// The dam break's measure needs the front's history, not one state.
+fn dam_break_last(_: &Scene, _: &[SeriesRow], _: &Snapshot) -> Result<Measured, String> {
+    Err("dam-break: the measure needs the front's history (a sampled run)".into())
 }
 
 #[cfg(test)]

@@ -51,6 +51,8 @@ pub const BUILTIN_STUDIES: &[BuiltinStudy] = &[
         vary: &["resolution.h_over_dx=1.33,1.5"],
         t_end: Some(8.0),
     },
+    // a / 20, a / 40 (the default), a / 80, over the collapse to the far wall.
+    BuiltinStudy { scene: "dam-break", dx: &[0.0125, 0.00625, 0.003125], vary: &[], t_end: None },
 ];
 
 /// The built-in study of `scene`.
