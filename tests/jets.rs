@@ -82,8 +82,8 @@ fn tank_bottom_jet_keeps_its_momentum() {
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
 /// Measured: J / J0 = 1.045, 1.021; mass flux 1.000 rho0 U0 b; fluid count 0.997.
 /// Further down J is not the jet's conserved quantity: it rises to 1.15, 1.30, 1.38 J0 at 3, 4,
-/// 5 b (measured; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the jet, drawing on the water beside a nozzle that has no walls, pulls
-/// the surface down around it and the pressure inside it recovers from below hydrostatic on
+/// 5 b (measured; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the
+/// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around it and the pressure inside it recovers from below hydrostatic on
 /// the way down (J plus the pressure-excess integral is the conserved flow force; the
 /// tank's acoustic pressure noise, +-200 Pa, swamped that integral when we tried).
 #[test]
@@ -135,10 +135,7 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
     let slope = |lo: f64, hi: f64, y: &dyn Fn(usize) -> f64| {
         let k: Vec<usize> = (0..stations.len()).filter(|&i| stations[i] >= lo && stations[i] <= hi).collect();
         let (lx, ly): (Vec<f64>, Vec<f64>) = k.iter().map(|&i| (stations[i].ln(), y(i).ln())).unzip();
-        let n = lx.len() as f64;
-        let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
-        let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
-        sxy / lx.iter().map(|a| (a - mx).powi(2)).sum::<f64>()
+        jetsph::diagnostics::least_squares_slope(&lx, &ly)
     };
     let excess = |i: usize| r.u_c[i] * (u0 - ua) / ua;
     let width = |i: usize| r.half[i];

@@ -151,11 +151,8 @@ fn dam_break_front_matches_martin_moyce() {
     let front: Vec<(f64, f64)> = samples.iter().map(|s| (s[0], s[1])).collect();
     let measured = diagnostics::martin_moyce();
     let slope = |pts: &[(f64, f64)]| {
-        let n = pts.len() as f64;
-        let (st, sz) = pts.iter().fold((0.0, 0.0), |s, p| (s.0 + p.0, s.1 + p.1));
-        let (mt, mz) = (st / n, sz / n);
-        let num: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - mz)).sum();
-        num / pts.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>()
+        let (t, z): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+        diagnostics::least_squares_slope(&t, &z)
     };
     let runout =
         |pts: &[(f64, f64)]| pts.iter().copied().filter(|p| p.1 >= 1.67 && p.1 <= 3.89).collect::<Vec<_>>();

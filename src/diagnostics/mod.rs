@@ -116,6 +116,14 @@ pub fn fit_front_delay(sim: &[(f64, f64)], reference: &[(f64, f64)], max_delay: 
         .fold((0.0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
 }
 
+/// Least-squares slope of ys on xs.
+pub fn least_squares_slope(xs: &[f64], ys: &[f64]) -> f64 {
+    let n = xs.len() as f64;
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let sxy: f64 = xs.iter().zip(ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    sxy / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>()
+}
+
 /// Observed order of convergence between errors e1 at spacing dx1 and e2 at dx2.
 pub fn observed_order(dx1: f64, e1: f64, dx2: f64, e2: f64) -> f64 {
     (e1 / e2).ln() / (dx1 / dx2).ln()

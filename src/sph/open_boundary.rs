@@ -567,13 +567,6 @@ pub fn exchange(
             continue;
         }
         let (x, y) = (parts.x[i], parts.y[i]);
-        if kind == Kind::Outflow {
-            let surface =
-                zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y)).map_or(0.0, |z| z.surface);
-            let (p, rho) = imposed.under(y, surface);
-            parts.p[i] = p;
-            parts.rho[i] = rho;
-        }
         match kind {
             Kind::Inflow => {
                 let Some(z) = zones.iter().find(|z| z.kind == ZoneKind::Inflow && z.near(x, y)) else {
@@ -598,7 +591,11 @@ pub fn exchange(
                 parts.v[i] = u * z.normal[1];
             }
             Kind::Outflow => {
-                if let Some(z) = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y)) {
+                let zone = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y));
+                let (p, rho) = imposed.under(y, zone.map_or(0.0, |z| z.surface));
+                parts.p[i] = p;
+                parts.rho[i] = rho;
+                if let Some(z) = zone {
                     let (s, _) = z.coords(x, y);
                     if s >= 0.0 {
                         // Flow into the domain: it becomes fluid; a pressure zone refills its

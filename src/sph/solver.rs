@@ -511,7 +511,7 @@ impl Solver {
         if !self.keeps_lists() {
             self.wrap_positions();
         }
-        self.last_reach = dt * (v_max + a_max * dt) + shift;
+        self.last_reach = reach(dt);
         self.work.time_integrate += int_time;
         self.t += dt;
         self.dt = dt;
