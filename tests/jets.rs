@@ -68,9 +68,11 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.970, 0.959, 1.028, 0.996, 1.040 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// Measured: J / J0 = 0.968, 0.936, 0.990, 0.995, 1.076 at 1-5 b; mass flux 1.011 rho0 U0 b
 /// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.999 of the window's
-/// start at its end (0.984 before the open ends radiated long waves).
+/// start at its end (0.984 before the open ends radiated long waves). With the ends letting
+/// fluid in at their static pressure (before their total pressure) J was 0.970, 0.959,
+/// 1.028, 0.996, 1.040.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -80,9 +82,10 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.045, 1.021; mass flux 1.000 rho0 U0 b; fluid count 0.997.
-/// Further down J is not the jet's conserved quantity: it rises to 1.15, 1.30, 1.38 J0 at 3, 4,
-/// 5 b (measured; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the
+/// Measured: J / J0 = 1.031, 1.022; mass flux 1.000 rho0 U0 b; fluid count 0.997.
+/// Further down J is not the jet's conserved quantity: it rose to 1.15, 1.30, 1.38 J0 at 3, 4,
+/// 5 b (measured before the ends let fluid in at their total pressure; 1.17 and 1.44 at 3 and
+/// 5 b with the open ends at a fixed level), while the
 /// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around it and the pressure inside it recovers from below hydrostatic on
 /// the way down (J plus the pressure-excess integral is the conserved flow force; the
 /// tank's acoustic pressure noise, +-200 Pa, swamped that integral when we tried).
@@ -160,7 +163,10 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
 /// t = 8-10 s, in the scene's own box: in a box of 20 x 12 slot widths the jet drew a
 /// through-flow and J rose 35 % by 8 b. At 1 b the exit's viscous adjustment (Re = 30, where
 /// the boundary-layer form that conserves J does not yet hold) leaves J 17 % low. Measured:
-/// J / J0 = 0.929, 0.920, 0.981, 0.993, 1.032 at 2, 3, 4, 6, 8 b; mass flux 1.000 rho0 U0 b.
+/// J / J0 = 0.949, 0.913, 0.962, 1.006, 1.027 at 2, 3, 4, 6, 8 b; mass flux 1.000 rho0 U0 b.
+/// This window is the jet's start: in the steady flow (t = 40-60 s) J is 0.81-0.84 J0 from
+/// 0.5 b to 8 b (`free_jet_matches_bickley`'s run), lost within half a slot width of the exit,
+/// where the static pressure averages -0.9 Pa (the inlet's pulses, see there).
 #[test]
 fn free_jet_keeps_its_momentum() {
     let r = run("free-jet", &[], 0.0, [8.0, 10.0], &[2.0, 3.0, 4.0, 6.0, 8.0]);
@@ -174,14 +180,33 @@ fn free_jet_keeps_its_momentum() {
 /// within 10 %, and the amplitudes of u_m = A_u (x - x0)^(-1/3) and y_half = A_b (x - x0)^(2/3)
 /// within 10 % of Bickley's for K = U0^2 b and the scene's nu, with one fitted virtual origin x0.
 ///
-/// Not met yet, hence also ignored in CI: measured over t = 40-60 s (41 snapshots) and 10-30 b
-/// (at 32-40 b the flow behind the starting jet's head was not yet steady in that window; a
-/// 10-40 b fit needs a run of about 90 s): x0 = 1.2 b, decay exponent -0.433 (30 % steeper
-/// than -1/3), growth exponent 0.709 (6 % above 2/3), amplitudes 0.73 and 1.38 of Bickley's.
-/// The jet at b = 4 dx is slower and wider than the laminar law, as if its viscosity were about
-/// 1.6 times nu, and it has lost 15-20 % of its momentum flux by 8-20 b (J / J0 = 0.78-0.94).
+/// Not met yet, hence also ignored in CI. Measured over t = 40-60 s (41 snapshots) and 10-30 b
+/// (the flow beyond 32 b is not the jet's alone: see below), with the pressure zones letting
+/// fluid in at their total pressure: x0 = 4.6 b (the fit's origin is poorly fixed by 10-30 b),
+/// decay exponent -0.230, growth exponent 0.575, amplitudes 0.74 and 1.71 of Bickley's. Taken
+/// station by station from the exit, u_m is 0.80-0.83 of Bickley's and y_half 1.26-1.47 of it
+/// over 10-30 b, while J = 1.00-1.04 J0 over 15-30 b: the jet carries its momentum but is
+/// slower and wider, as if its viscosity were 1.8 nu. (Before the total-pressure inflow: x0 =
+/// 1.2 b, -0.433, 0.709, amplitudes 0.73 and 1.38, with J falling to 0.56 J0 at 35 b.)
+/// What the time-mean field shows (`jetsph free-jet --no-window --set output.every=0.5`):
+/// - The whole box sits 0.1-0.4 Pa below its open sides' ambient 0 (rho 2-4e-4 below rho0;
+///   the drop is within 1 cm of the sides). That draws 10-13 mm/s in through the top and bottom
+///   near the plate, 2-4 times the entrainment the laminar jet needs, and the surplus runs
+///   beside the jet as a coflow of 5-10 mm/s at |y| = 3-7 b, 15-30 b out: the profile's tails
+///   are fatter than sech^2 and y_half is measured partly on the coflow.
+/// - The starting jet's vortex pair does not leave: it splits at the outlet and its halves sit
+///   against the top and bottom sides at 40-45 b (cores at -1 Pa), passing fluid in and out
+///   there.
+/// - The inflow's lattice rows cross the inlet every dx / U0 = 0.05 s and pulse the pressure
+///   at the exit by +-2 Pa (40 % of rho0 U0^2 / 2); the box's acoustic modes (1-2 Hz) swing
+///   it by +-1 Pa. Samples 0.5 s apart see the pulse at one phase; the velocity's share,
+///   p / (rho0 c0), is 0.3-2 mm/s.
+/// All three are pressure errors of a few tenths of a pascal, against an entrainment flow
+/// whose dynamic pressure is 0.01-0.05 Pa: at c0 = 1 m/s they are density errors of 1e-4 to
+/// 1e-3. Keeping them off the jet needs more room on every side (a box of 60 b by 50 b is
+/// 2.4 times the particles, and slower to settle) or sides that impose less than a pressure.
 ///
-/// The run is 60 simulated seconds at 20k particles, 25 minutes on 2 loaded cores.
+/// The run is 60 simulated seconds at 20k particles, 11 minutes on two idle cores.
 /// `cargo test --release --test jets -- --ignored free_jet_matches_bickley --nocapture`; with
 /// JETSPH_FREE_JET_RUN=DIR it analyses instead the snapshots of a finished
 /// `jetsph free-jet --no-window --out DIR --set output.every=0.5` run.

@@ -260,11 +260,12 @@ fn tank_bottom_jet_long_run(n: f64) {
 /// the jet's recirculation reaches the ends and they exchange fluid in two layers (out at
 /// 0.2 m/s along the surface, back in at 0.1-0.2 m/s along the bed); the net outflow of one end
 /// then falls to 0.01 m/s against the 0.05 m/s that carries the nozzle's flux out, and the
-/// tank fills: count 0.982 at 5 s, 1.051 at 9.5 s, 1.038 at 10 s; far level 0.973-1.046 H.
-/// With the ends at a fixed level (before) it was 0.968-1.081 and 0.967-1.066. Tried and
-/// dropped: a total-pressure inlet (inflow at the imposed pressure less rho0 u_n^2 / 2) held
-/// the count within 2 % to 8 s but let a particle through the bed at the inflow's corner at
-/// 8.5 s. The bound stands (issue 5).
+/// tank fills: count 0.985 at 5 s, 1.044 at 9.5 s, 1.025 at 10 s; far level 0.973-1.038 H
+/// (with the ends letting fluid in at their total pressure, 663 s wall; at their static
+/// pressure it was 0.982-1.051 and 0.973-1.046 H). Near the ends the surface then stands
+/// 0.5-1.3 cm above H while the layers pass 20-28 l/s/m out on top and 10-22 back along the
+/// bed, against the 10 each end must carry out net. With the ends at a fixed level (before
+/// the radiation) it was 0.968-1.081 and 0.967-1.066. The bound stands (issue 5).
 #[test]
 #[ignore = "50 transit times take 15-30 minutes"]
 fn tank_bottom_jet_fifty_transit_times() {

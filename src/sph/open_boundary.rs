@@ -31,7 +31,9 @@ pub enum ZoneKind {
     Inflow,
     /// Imposed pressure, flow out; its particles are `Kind::Outflow`.
     Outflow,
-    /// Imposed pressure, flow both ways; its particles are `Kind::Outflow`.
+    /// Imposed pressure, flow both ways; its particles are `Kind::Outflow`. What flows out
+    /// leaves at the imposed static pressure, what flows in enters at the imposed total
+    /// pressure ([`ImposedPressure::entering`]), as from still water beyond the side.
     Pressure,
 }
 
@@ -305,6 +307,27 @@ impl ImposedPressure {
             }
             _ => 0.0,
         };
+        (p, density(p, self.rho0, self.c0))
+    }
+
+    /// As [`Self::under`] for fluid entering the domain at inward normal speed `u_in` (m/s)
+    /// from still surroundings at the imposed pressure: Bernoulli's static pressure
+    /// ```text
+    /// p = p_imposed - rho0 u_in^2 / 2   (u_in > 0; p_imposed where the flow leaves)
+    /// ```
+    /// (OpenFOAM's "entrainment pressure"). Fluid let in at the imposed static pressure
+    /// arrives with rho0 u_in^2 / 2 more total head than the still water it comes from: the
+    /// boundary becomes a source of energy. In the free jet's box (t = 40-60 s) fluid then
+    /// poured in through the top and bottom 0.1 m short of the outlet at up to 86 mm/s
+    /// (0.86 U0) and out through it, and the jet's J fell from 0.80-0.84 J0 at 10-20 b to
+    /// 0.56 J0 at 35 b; with this pressure the inflow peaks at 30 mm/s and J holds
+    /// 0.90-1.04 J0 over 10-30 b.
+    pub fn entering(&self, y: f64, surface: f64, u_in: f64) -> (f64, f64) {
+        let (p, rho) = self.under(y, surface);
+        if u_in <= 0.0 {
+            return (p, rho);
+        }
+        let p = p - 0.5 * self.rho0 * u_in * u_in;
         (p, density(p, self.rho0, self.c0))
     }
 }
@@ -592,7 +615,13 @@ pub fn exchange(
             }
             Kind::Outflow => {
                 let zone = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y));
-                let (p, rho) = imposed.under(y, zone.map_or(0.0, |z| z.surface));
+                let (p, rho) = match zone {
+                    Some(z) if z.kind == ZoneKind::Pressure => {
+                        let u_in = parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
+                        imposed.entering(y, z.surface, u_in)
+                    }
+                    _ => imposed.under(y, zone.map_or(0.0, |z| z.surface)),
+                };
                 parts.p[i] = p;
                 parts.rho[i] = rho;
                 if let Some(z) = zone {
@@ -608,7 +637,8 @@ pub fn exchange(
                         // a stack crossing in as fluid blew the fluid apart (free-jet, t = 9.6 s).
                         if z.kind == ZoneKind::Pressure && strip.free(bx, by, 0.5 * dx) {
                             strip.insert(bx, by);
-                            let (p, rho) = imposed.under(by, z.surface);
+                            let u_in = parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
+                            let (p, rho) = imposed.entering(by, z.surface, u_in);
                             born.push(ParticleInit {
                                 x: bx,
                                 y: by,
@@ -742,6 +772,28 @@ mod tests {
         assert_eq!(p.kind, vec![Kind::Fluid, Kind::Outflow, Kind::Outflow]);
         assert_eq!((ex.mass_in, ex.mass_out), (m, m));
         assert!((p.x[2] - (p.x[0] + 0.03)).abs() < 1e-12, "refilled one buffer length out");
+    }
+
+    /// A pressure strip imposes the static pressure on what leaves, and on what enters the
+    /// still-water pressure less its dynamic pressure: a strip particle moving in at 0.1 m/s
+    /// sits at -rho0 u^2 / 2 = -5 Pa, one moving out at the imposed 0.
+    #[test]
+    fn pressure_zone_lets_fluid_in_at_its_total_pressure() {
+        let set = ["outflow=[]".to_string(), "pressure=[{side=\"right\"}]".to_string()];
+        let sc = scene::load("open-channel", &set).unwrap().scene;
+        let (z, sides) = (zones(&sc, 0.03), open_sides(&sc));
+        let imposed = ImposedPressure { rho0: 1000.0, c0: 10.0, hydrostatic: None };
+        let mut p = Particles::default();
+        for (x, u) in [(0.61, -0.1), (0.62, 0.1)] {
+            let mut q = inflow_particle(&z[0], x, 0.05, 0.0, 0.01, &imposed);
+            (q.kind, q.u) = (Kind::Outflow, u);
+            p.push(q);
+        }
+        exchange(&mut p, &z, &sides, 0.01, 1e-6, 0.01, &imposed);
+        assert!((p.p[0] + 5.0).abs() < 1e-9, "entering: {}", p.p[0]);
+        assert!((p.rho[0] - density(-5.0, 1000.0, 10.0)).abs() < 1e-12);
+        assert_eq!(p.p[1], 0.0, "leaving");
+        assert_eq!(imposed.entering(0.0, 0.0, -0.3), imposed.at(0.0));
     }
 
     /// The tank's right pressure strip flowing out at the nozzle's share plus 1 cm/s raises its
