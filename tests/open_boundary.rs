@@ -76,3 +76,28 @@ fn free_jet_stays_whole_through_pressure_zones() {
     );
     assert!(worst < 0.01, "fluid count varied by {worst}");
 }
+
+/// Still water behind three open pressure sides stays still: the free jet's box in the study's
+/// size (20 b x 12 b) with the jet at 1 mm/s (c0 and the background pressure of the 0.1 m/s
+/// jet kept), 3 s. Every fluid particle stays below 2 mm/s (measured: 1.05 mm/s, the nozzle's
+/// own fluid) and the box's mean pressure within 0.05 Pa of the sides' 0 (measured
+/// -0.006 Pa). Before the strips on the top and bottom reached into the corners beside the
+/// outlet, the corners' truncated kernels let the background pressure push fluid out there:
+/// 15.7 mm/s and -0.49 Pa here (measured with the corners left empty).
+#[test]
+fn still_water_behind_pressure_sides_stays_still() {
+    use jetsph::diagnostics::reference::FREE_JET_BOX;
+    use jetsph::sph::{Kind, Solver};
+    let mut set: Vec<String> = FREE_JET_BOX.iter().map(|s| s.to_string()).collect();
+    set.extend(["jet.velocity=0.001", "physics.u_ref=0.1"].map(String::from));
+    let sc = scene::load("free-jet", &set).unwrap().scene;
+    let mut sim = Solver::new(&sc);
+    sim.run_to(3.0).unwrap();
+    let s = sim.snapshot();
+    let fluid: Vec<usize> = (0..s.len()).filter(|&i| s.kind[i] == Kind::Fluid).collect();
+    let fastest = fluid.iter().map(|&i| s.u[i].hypot(s.v[i])).fold(0.0, f64::max);
+    let mean_p = fluid.iter().map(|&i| s.p[i]).sum::<f64>() / fluid.len() as f64;
+    eprintln!("still box: fastest fluid particle {:.2} mm/s, mean pressure {mean_p:.4} Pa", 1e3 * fastest);
+    assert!(fastest < 2e-3, "fastest fluid particle {fastest} m/s");
+    assert!(mean_p.abs() < 0.05, "mean pressure {mean_p} Pa");
+}

@@ -190,7 +190,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             origin,
             normal,
             tangent,
-            span: z.span.unwrap_or(extent),
+            span: z.span.unwrap_or_else(|| corner_span(scene, z.side, extent, depth)),
             depth,
             velocity: 0.0,
             profile: Profile::Uniform,
@@ -204,6 +204,22 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
         });
     }
     out
+}
+
+/// A whole top or bottom side's strip reaches one buffer length past each end where the side
+/// beside it is open too, so the corner square between two strips is filled. Left empty, it
+/// truncated the kernels of the fluid in the corner, and the background pressure pushed that
+/// fluid out through it: in a still free-jet box (U0 = 1 mm/s, p_b = 5 Pa) the corners ran
+/// at 12 mm/s rms after 5 s, the box's fluid at 4 mm/s, and its pressure sank to -0.24 Pa
+/// (with p_b = 1 Pa: 4 mm/s and -0.05 Pa; p_b = 0: still, -0.006 Pa).
+fn corner_span(scene: &Scene, edge: Edge, extent: [f64; 2], depth: f64) -> [f64; 2] {
+    use crate::scene::Side;
+    let d = &scene.domain;
+    if !matches!(edge, Edge::Top | Edge::Bottom) {
+        return extent;
+    }
+    let open = |s: Side| s == Side::Open;
+    [extent[0] - if open(d.left) { depth } else { 0.0 }, extent[1] + if open(d.right) { depth } else { 0.0 }]
 }
 
 impl Zone {

@@ -160,11 +160,13 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
     let imposed = imposed_pressure(scene, c0);
     for (iz, z) in zones.iter().enumerate() {
         let (_, _, _, extent) = open_boundary::frame(scene, z.edge);
-        let n_tau = ((extent[1] - extent[0]) / dx).round() as usize;
+        // A strip may reach past its side's ends into a corner (open_boundary::zones).
+        let (lo, hi) = (extent[0].min(z.span[0]), extent[1].max(z.span[1]));
+        let n_tau = ((hi - lo) / dx).round() as usize;
         for k in 0..layers {
             let s_k = -(k as f64 + 0.5) * dx;
             for j in 0..n_tau {
-                let tau = extent[0] + (j as f64 + 0.5) * dx;
+                let tau = lo + (j as f64 + 0.5) * dx;
                 if !z.covers(tau) {
                     continue;
                 }
@@ -182,7 +184,14 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
                 if z.kind == open_boundary::ZoneKind::Inflow {
                     parts.push(open_boundary::inflow_particle(z, x, y, 0.0, dx, &imposed));
                 } else {
+                    // A corner strip's mirror lies beyond the next side: look at the fluid
+                    // where the box ends.
                     let (mx, my) = at(-s_k);
+                    let d = &scene.domain;
+                    let (mx, my) = (
+                        mx.clamp(d.x[0] + 0.5 * dx, d.x[1] - 0.5 * dx),
+                        my.clamp(d.y[0] + 0.5 * dx, d.y[1] - 0.5 * dx),
+                    );
                     let in_fluid = scene
                         .fluid
                         .blocks
