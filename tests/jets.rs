@@ -173,9 +173,9 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
 #[test]
 fn free_jet_keeps_its_momentum() {
     let r = run("free-jet", &[], 0.0, [8.0, 10.0], &[2.0, 3.0, 4.0, 6.0, 8.0]);
-    let past_exit = JetRun { j: r.j[1..].to_vec(), ..r };
-    assert_keeps_momentum("free-jet", &past_exit, 0.1);
-    assert!((past_exit.mass_flux - 1.0).abs() < 0.02, "{}", past_exit.mass_flux);
+    let from_3b = JetRun { j: r.j[1..].to_vec(), ..r };
+    assert_keeps_momentum("free-jet", &from_3b, 0.1);
+    assert!((from_3b.mass_flux - 1.0).abs() < 0.02, "{}", from_3b.mass_flux);
 }
 
 /// The free jet against the laminar (Bickley) solution of physics.md section 8, time-averaged

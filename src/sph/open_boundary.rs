@@ -631,11 +631,10 @@ pub fn exchange(
             }
             Kind::Outflow => {
                 let zone = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y));
+                // The speed into the domain, for a pressure zone's entering pressure.
+                let u_in = zone.map_or(0.0, |z| parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1]);
                 let (p, rho) = match zone {
-                    Some(z) if z.kind == ZoneKind::Pressure => {
-                        let u_in = parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
-                        imposed.entering(y, z.surface, u_in)
-                    }
+                    Some(z) if z.kind == ZoneKind::Pressure => imposed.entering(y, z.surface, u_in),
                     _ => imposed.under(y, zone.map_or(0.0, |z| z.surface)),
                 };
                 parts.p[i] = p;
@@ -653,7 +652,6 @@ pub fn exchange(
                         // a stack crossing in as fluid blew the fluid apart (free-jet, t = 9.6 s).
                         if z.kind == ZoneKind::Pressure && strip.free(bx, by, 0.5 * dx) {
                             strip.insert(bx, by);
-                            let u_in = parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
                             let (p, rho) = imposed.entering(by, z.surface, u_in);
                             born.push(ParticleInit {
                                 x: bx,
