@@ -68,7 +68,7 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.968, 0.936, 0.990, 0.995, 1.076 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// Measured: J / J0 = 0.995, 0.952, 0.981, 0.982, 1.073 at 1-5 b; mass flux 1.011 rho0 U0 b
 /// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.999 of the window's
 /// start at its end (0.984 before the open ends radiated long waves). With the ends letting
 /// fluid in at their static pressure (before their total pressure) J was 0.970, 0.959,
@@ -82,7 +82,7 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.031, 1.022; mass flux 1.000 rho0 U0 b; fluid count 0.997.
+/// Measured: J / J0 = 1.036, 1.015; mass flux 1.000 rho0 U0 b; fluid count 0.997.
 /// Further down J is not the jet's conserved quantity: it rose to 1.15, 1.30, 1.38 J0 at 3, 4,
 /// 5 b (measured before the ends let fluid in at their total pressure; 1.17 and 1.44 at 3 and
 /// 5 b with the open ends at a fixed level), while the
@@ -159,23 +159,21 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
     );
 }
 
-/// The free jet's near field, 3-8 b (the head of the starting jet passes 10 b at about 7 s),
+/// The free jet's near field, 2-8 b (the head of the starting jet passes 10 b at about 7 s),
 /// t = 8-10 s, in the scene's own box: in a box of 20 x 12 slot widths the jet drew a
-/// through-flow and J rose 35 % by 8 b. Measured: J / J0 = 0.930, 0.981, 0.990, 1.004 at 3, 4,
-/// 6, 8 b; mass flux 1.000 rho0 U0 b.
+/// through-flow and J rose 35 % by 8 b. Measured: J / J0 = 0.927, 0.938, 0.933, 1.002, 0.992
+/// at 2, 3, 4, 6, 8 b; mass flux 1.000 rho0 U0 b. At 2 b J was 0.882 while the nozzle plate's
+/// ghost velocities were Shepard averages at the mirror points (now fitted linearly).
 ///
-/// NOT the issue's target in full, which asks the same from the exit on: at 2 b J is 0.882
-/// (printed, not asserted; 0.949 before the pressure strips filled the outlet's corners, 0.929
-/// before they let fluid in at its total pressure), and this window is the jet's start: in
-/// the steady flow (t = 40-60 s) J is 0.81-0.85 J0 from 0.5 b to 6 b
+/// NOT the issue's target in full: this window is the jet's start. In the steady flow
+/// (t = 40-60 s, before the plate's ghosts were fitted) J was 0.81-0.85 J0 from 0.5 b to 6 b
 /// (`free_jet_matches_bickley`'s run), lost within half a slot width of the exit, where the
-/// static pressure averages -0.9 Pa (the inlet's pulses, see there). Open (issue 3).
+/// static pressure averaged -0.9 Pa (the inlet's pulses, see there). Open (issue 3).
 #[test]
 fn free_jet_keeps_its_momentum() {
     let r = run("free-jet", &[], 0.0, [8.0, 10.0], &[2.0, 3.0, 4.0, 6.0, 8.0]);
-    let from_3b = JetRun { j: r.j[1..].to_vec(), ..r };
-    assert_keeps_momentum("free-jet", &from_3b, 0.1);
-    assert!((from_3b.mass_flux - 1.0).abs() < 0.02, "{}", from_3b.mass_flux);
+    assert_keeps_momentum("free-jet", &r, 0.1);
+    assert!((r.mass_flux - 1.0).abs() < 0.02, "{}", r.mass_flux);
 }
 
 /// The free jet against the laminar (Bickley) solution of physics.md section 8, time-averaged

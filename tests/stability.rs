@@ -80,11 +80,16 @@ fn taylor_green_tension_stays_free_of_clumping() {
 
 /// Without particle shifting the Taylor-Green lattice degrades at the stagnation points
 /// (compression along one axis, stretching along the other): the smallest nearest-neighbour
-/// distance falls to 0.46 dx by t = 0.18 s and the density bound breaks at t = 0.19 s, step
-/// 318 (measured, 50 x 50 particles). The solver must stop it there, saying what and where.
+/// distance falls to 0.46 dx by t = 0.18 s and the density bound breaks at t = 0.19 s (measured,
+/// 50 x 50 particles, h/dx = 1.33). The solver must stop it there, saying what and where. (At
+/// the scene's h/dx = 1.5 the lattice degrades as badly but the run survives: its decay rate
+/// is 2.6 times the exact one.)
 #[test]
 fn taylor_green_without_shifting_is_caught_at_the_stagnation_points() {
-    let (_, rep) = run("taylor-green", &["resolution.dx=0.02", "physics.shifting=false", "time.t_end=0.3"]);
+    let (_, rep) = run(
+        "taylor-green",
+        &["resolution.dx=0.02", "resolution.h_over_dx=1.33", "physics.shifting=false", "time.t_end=0.3"],
+    );
     let e = rep.instability.expect("the known failure happens");
     eprintln!("taylor-green without shifting: {e}");
     assert!(e.t > 0.1 && e.t < 0.25, "{e}");

@@ -43,9 +43,11 @@ fn poiseuille_error(dx: Option<f64>) -> f64 {
     measure(&sc, &rep).error
 }
 
-/// Steady Poiseuille profile at 40 particles across: relative L2 error 0.90 % when set
-/// (Morris viscosity, mirrored no-slip walls, h/dx = 1.5); bound 1 % (issue 2). At
-/// h/dx = 1.33 the lattice shear factor of the viscous sum (0.98) makes it 1.9 %.
+/// Steady Poiseuille profile at the scene's 20 particles across: relative L2 error 0.86 % when
+/// set (Morris viscosity, no-slip ghosts fitted linearly at the mirror points, h/dx = 1.5);
+/// bound 1 % (issue 2). At 40 across 0.46 % (u_max 0.43 % high: the viscous sum's lattice
+/// factor 0.997). At h/dx = 1.33 that factor (0.98) makes it 2.6 %; with Shepard-averaged
+/// ghosts the walls dragged as if 0.12-0.15 dx inside the fluid (3.2 % here, 1.8 % at 40).
 #[test]
 fn poiseuille_profile_within_one_percent() {
     let e = poiseuille_error(None);
@@ -72,29 +74,37 @@ fn poiseuille_converges() {
     }
 }
 
-fn taylor_green_rate_error(n: Option<usize>) -> f64 {
-    let set = n.map(|n| format!("resolution.dx={:?}", 1.0 / n as f64));
-    let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
-    let (sc, rep) = run("taylor-green", &set);
+fn taylor_green_rate_error(set: &[&str]) -> f64 {
+    let (sc, rep) = run("taylor-green", set);
     measure(&sc, &rep).error
 }
 
-/// Taylor-Green vortex at Re = 100, 100 x 100 particles, t in [0, 0.5]: the fitted decay
-/// rate of the kinetic energy was 0.55 % above 16 pi^2 / Re when set; bound 2 % (issue 2).
-/// Without particle shifting this run blows up at t = 0.18 s (the saddle points' lattice).
+/// Taylor-Green vortex at Re = 100, the scene's 50 x 50 particles at h/dx = 1.5, t in
+/// [0, 0.5]: the fitted decay rate of the kinetic energy was 0.68 % below 16 pi^2 / Re when
+/// set (0.6-0.9 % over CFL 0.125-1 and shifting strengths 6-24: the weak compressibility's
+/// floor); bound 1 % (issue 2 asked for 2 %). With the viscous sum's former regularisation
+/// |r|^2 + 0.01 h^2 the rate was 2 % slow; with Sun et al.'s shifting strength (K = 1),
+/// 3.7 % fast. Without particle shifting this run blows up at t = 0.18 s.
 #[test]
-fn taylor_green_decay_rate_within_two_percent() {
-    let e = taylor_green_rate_error(None);
+fn taylor_green_decay_rate_within_one_percent() {
+    let e = taylor_green_rate_error(&[]);
     eprintln!("taylor-green: decay rate error {e:.4}");
-    assert!(e < 0.02, "rate error {e}");
+    assert!(e < 0.01, "rate error {e}");
 }
 
-/// Decay-rate errors at 25 x 25 and 50 x 50 particles fall with dx (2.28 % -> 1.21 %,
-/// order 0.92 when set); the order is printed.
+/// At h/dx = 1.33 the particles' disorder adds dissipation that falls with dx: decay-rate
+/// errors at 25 x 25 and 50 x 50 particles 2.5 % -> 1.2 % (order 1.1) when set; the order is
+/// printed. (At the scene's h/dx = 1.5 both sit at the 0.4-0.7 % floor.)
 #[test]
 fn taylor_green_converges() {
     let ns = [25usize, 50];
-    let errs: Vec<f64> = ns.iter().map(|&n| taylor_green_rate_error(Some(n))).collect();
+    let errs: Vec<f64> = ns
+        .iter()
+        .map(|&n| {
+            let dx = format!("resolution.dx={:?}", 1.0 / n as f64);
+            taylor_green_rate_error(&[dx.as_str(), "resolution.h_over_dx=1.33"])
+        })
+        .collect();
     let order = diagnostics::observed_order(1.0 / 25.0, errs[0], 1.0 / 50.0, errs[1]);
     eprintln!(
         "taylor-green: 25 -> 50 particles: rate error {:.4} -> {:.4}, order {order:.2}",

@@ -267,6 +267,11 @@ pub struct Physics {
     /// full kernel support, so it is meant for scenes without a free surface.
     #[serde(default)]
     pub shifting: bool,
+    /// K, the strength of the shifting: the displacement per step is K times Sun et al.'s,
+    /// whose CFL Ma = dt max|v| / h makes it proportional to dt (a shifting velocity), so the
+    /// shifting a flow receives does not depend on the step size.
+    #[serde(default = "default_one")]
+    pub shifting_strength: f64,
     /// Background pressure p_b (Pa) added to the gauge pressure c0^2 (rho - rho0) in the
     /// momentum equation, so the fluid carries suction down to -p_b without tearing apart
     /// (vortex cores and the entrainment zone of a jet). Outputs keep the gauge pressure.
@@ -288,6 +293,7 @@ impl Default for Physics {
             delta: default_delta(),
             tensile_switch: true,
             shifting: false,
+            shifting_strength: 1.0,
             background_pressure: 0.0,
             u_ref: 0.0,
             mach_factor: default_mach_factor(),
@@ -415,6 +421,9 @@ fn default_delta() -> f64 {
 }
 fn default_true() -> bool {
     true
+}
+fn default_one() -> f64 {
+    1.0
 }
 fn default_mach_factor() -> f64 {
     10.0

@@ -227,10 +227,14 @@ fn validation_errors() {
     assert!(m.contains("pairs"), "{m}");
     let (f, _) = field("taylor-green", &["domain.bottom=free-slip"]);
     assert_eq!(f, "domain.bottom");
-    let (f, m) = field("taylor-green", &["domain.x=[0,1.005]"]);
+    let (f, m) = field("taylor-green", &["resolution.dx=0.01", "domain.x=[0,1.005]"]);
     assert_eq!(f, "domain.x");
     assert!(m.contains("100.5000 dx"), "{m}");
-    let (f, m) = field("taylor-green", &["domain.x=[0,0.05]", "fluid.blocks[0].x=[0,0.05]"]);
+    let (f, m) = field("taylor-green", &["physics.shifting_strength=0"]);
+    assert_eq!(f, "physics.shifting_strength");
+    assert!(m.contains("> 0"), "{m}");
+    let (f, m) =
+        field("taylor-green", &["resolution.dx=0.01", "domain.x=[0,0.05]", "fluid.blocks[0].x=[0,0.05]"]);
     assert_eq!(f, "domain.x");
     assert!(m.contains("3 neighbour ranges"), "{m}");
 

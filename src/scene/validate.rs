@@ -118,6 +118,10 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     }
     validate_zones(scene)?;
     validate_jet(scene)?;
+    let k = scene.physics.shifting_strength;
+    if !(k.is_finite() && k > 0.0 && k <= 100.0) {
+        bad("physics.shifting_strength", format!("must be > 0 and <= 100 (got {k})"))?;
+    }
     let pb = scene.physics.background_pressure;
     if !(pb.is_finite() && pb >= 0.0) {
         bad("physics.background_pressure", format!("must be >= 0 Pa (got {pb})"))?;

@@ -29,9 +29,13 @@ pub enum Viscosity {
     Artificial { alpha_h_c0: f64 },
     /// Morris et al. (1997) laminar viscosity for a physical nu:
     /// ```text
-    /// sum_b V_b nu (rho_a + rho_b) / rho_a (r_ab . grad_a W_ab) / (|r|^2 + eta^2) v_ab,
+    /// sum_b V_b nu (rho_a + rho_b) / rho_a (r_ab . grad_a W_ab) / |r|^2 v_ab
+    ///   = sum_b V_b nu (rho_a + rho_b) / rho_a F(r) v_ab,
     /// ```
-    /// whose lattice shear viscosity is 0.98 nu at h/dx = 1.33 (1.5: 0.997).
+    /// whose lattice shear viscosity is 0.98 nu at h/dx = 1.33 (1.5: 0.997). F has no 1/r
+    /// singularity, so the usual regularisation |r|^2 + eta^2 (eta^2 = 0.01 h^2) is not needed;
+    /// it took 1.1-1.5 % more off the lattice value (0.968, 0.985), and Taylor-Green decayed
+    /// 2 % too slowly at h/dx = 1.5 whatever dx, dt and shifting.
     Laminar { nu: f64 },
 }
 
@@ -280,8 +284,8 @@ fn rates_impl(
                         fv[1] += pi * ry * fvol;
                     }
                     Viscosity::Laminar { .. } => {
-                        // (rho_a + rho_b) (r_ab . grad_a W) / (r^2 + eta^2) v_ab V_b
-                        let c = (rho_a + parts.rho[b]) * r2 / (r2 + eta2) * fvol;
+                        // (rho_a + rho_b) (r_ab . grad_a W) / r^2 v_ab V_b = (rho_a + rho_b) F v_ab V_b
+                        let c = (rho_a + parts.rho[b]) * fvol;
                         fv[0] += c * (ua - ub);
                         fv[1] += c * (va - vb);
                     }
@@ -301,14 +305,17 @@ fn rates_impl(
     });
 }
 
-/// Particle-shifting displacement of fluid particle a (Sun et al. 2017):
+/// Particle-shifting displacement of fluid particle a over one step dt (Sun et al. 2017):
 /// ```text
-/// dr_a = -C Ma (2h)^2 sum_b [1 + R (W_ab / W(dx))^n] grad_a W_ab V_b,
+/// dr_a = -K CFL Ma (2h)^2 sum_b [1 + R (W_ab / W(dx))^n] grad_a W_ab V_b,   CFL Ma = dt max|v| / h,
 /// ```
-/// C = 1.5, R = 0.2, n = 4, Ma = max|v| / c0, limited to 0.05 dx a step and applied only where
-/// the kernel is fully supported (Shepard sum sum_b V_b W_ab + V_a W(0) >= 0.95), since a
-/// truncated kernel would pull surface particles outwards. Walls count as neighbours, so no
-/// particle is shifted into a wall.
+/// R = 0.2, n = 4, K the scene's `physics.shifting_strength` (`k_cfl_ma` = K CFL Ma), limited to
+/// 0.05 dx a step and applied only where the kernel is fully supported (Shepard sum
+/// sum_b V_b W_ab + V_a W(0) >= 0.95), since a truncated kernel would pull surface particles
+/// outwards. Walls count as neighbours, so no particle is shifted into a wall. With CFL Ma
+/// taken from the step itself the displacement is a velocity times dt; a fixed factor in its
+/// place (1.5 Ma) shifted a flow more the smaller its steps, and Taylor-Green's error followed
+/// the step size (dx = 0.02: 2.3 % at CFL 1, 0.76 % at 0.125).
 #[inline(always)]
 fn shifting_impl(
     m: &Model,
@@ -316,17 +323,16 @@ fn shifting_impl(
     vol: &[f64],
     grid: &CellGrid,
     dx: f64,
-    mach: f64,
+    k_cfl_ma: f64,
     out: &mut Vec<[f64; 2]>,
 ) {
-    const C: f64 = 1.5;
     const R: f64 = 0.2;
     let n = parts.len();
     out.resize(n, [0.0; 2]);
     let support = m.kernel.support();
     let h = m.kernel.h();
     let inv_wdx = 1.0 / m.kernel.w(dx);
-    let coef = -C * mach * 4.0 * h * h;
+    let coef = -k_cfl_ma * 4.0 * h * h;
     let limit = 0.05 * dx;
     let (x, y) = (&parts.x[..], &parts.y[..]);
     out.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, o)| {
@@ -391,7 +397,7 @@ simd_dispatch!(
 simd_dispatch!(
     /// Particle shifting (see [`shifting_impl`]).
     shifting, shifting_avx2, shifting_impl,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, dx: f64, mach: f64, out: &mut Vec<[f64; 2]>)
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, dx: f64, k_cfl_ma: f64, out: &mut Vec<[f64; 2]>)
 );
 
 #[cfg(test)]

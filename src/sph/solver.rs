@@ -101,6 +101,8 @@ pub struct Solver {
     scratch: PermuteScratch,
     shift: Vec<[f64; 2]>,
     shifting: bool,
+    /// K of the shifting displacement (see [`equations::shifting`]).
+    shifting_strength: f64,
     dx: f64,
     zones: Vec<open_boundary::Zone>,
     open_sides: Vec<open_boundary::Side>,
@@ -167,6 +169,7 @@ impl Solver {
             scratch: PermuteScratch::default(),
             shift: Vec::new(),
             shifting: scene.physics.shifting,
+            shifting_strength: scene.physics.shifting_strength,
             dx: res.dx,
             zones: open_boundary::zones(scene, layers),
             open_sides: open_boundary::open_sides(scene),
@@ -498,8 +501,16 @@ impl Solver {
             let (v_max, _) = self.maxima();
             let mut shift = std::mem::take(&mut self.shift);
             equations::volumes(&self.model, &self.parts, &mut self.vol);
-            let mach = v_max / self.model.c0;
-            equations::shifting(&self.model, &self.parts, &self.vol, &self.grid, self.dx, mach, &mut shift);
+            let k_cfl_ma = self.shifting_strength * dt * v_max / self.model.kernel.h();
+            equations::shifting(
+                &self.model,
+                &self.parts,
+                &self.vol,
+                &self.grid,
+                self.dx,
+                k_cfl_ma,
+                &mut shift,
+            );
             let p = &mut self.parts;
             (&mut p.x, &mut p.y, &shift).into_par_iter().with_min_len(1024).for_each(|(x, y, d)| {
                 *x += d[0];

@@ -9,9 +9,10 @@
 //! v_w   = 2 v_wall - v~(r_w*)                            (no-slip ghost velocity)
 //! ```
 //!
-//! where v~(r_w*) is the Shepard-interpolated fluid velocity at the wall particle's mirror
-//! image r_w* across the wall line (Marrone et al. 2011's ghost rule), so the ghost velocity
-//! continues the fluid's velocity profile antisymmetrically through the wall. Adami's simpler
+//! where v~(r_w*) is the fluid velocity at the wall particle's mirror image r_w* across the
+//! wall line (Marrone et al. 2011's ghost rule), fitted there by kernel-weighted least squares
+//! to a linear field (first-order consistent on the one-sided support near the wall), so the
+//! ghost velocity continues the fluid's velocity profile antisymmetrically through the wall. Adami's simpler
 //! v~ = sum_f v_f W_wf / sum_f W_wf, averaged around the wall particle itself, gives a deep
 //! layer the velocity of the first fluid row and made `poiseuille` 3.5 % too fast at 40
 //! particles across (the mirror rule: see the poiseuille test).
@@ -48,18 +49,69 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
     let (mut u, mut v) = (sv[0] / sw, sv[1] / sw);
     if parts.no_slip[w] {
         let (mx, my) = mirror(m.walls, parts.x[w], parts.y[w]);
-        let (mut sw, mut su, mut svv) = (0.0, 0.0, 0.0);
-        grid.for_each_near_point(mx, my, &parts.x, &parts.y, m.kernel.support(), |f, _, _, r2| {
+        let mut fit = LinearFit::default();
+        grid.for_each_near_point(mx, my, &parts.x, &parts.y, m.kernel.support(), |f, rx, ry, r2| {
             if is_fluid_like(parts.kind[f]) {
-                let wk = m.kernel.w(r2.sqrt()) * vol[f];
-                sw += wk;
-                su += parts.u[f] * wk;
-                svv += parts.v[f] * wk;
+                // (rx, ry) = r* - r_f: the fluid particle sits at -(rx, ry) from the mirror point.
+                fit.add(m.kernel.w(r2.sqrt()) * vol[f], [-rx, -ry], [parts.u[f], parts.v[f]]);
             }
         });
-        (u, v) = if sw > 0.0 { (-su / sw, -svv / sw) } else { (0.0, 0.0) };
+        (u, v) = match fit.value() {
+            Some([fu, fv]) => (-fu, -fv),
+            None => (0.0, 0.0),
+        };
     }
     [p, density(p, m.rho0, m.c0), u, v]
+}
+
+/// A weighted least-squares fit of a linear field f(r* + d) = f0 + G d to samples (d_j, f_j)
+/// around a point r*, for two components at once: the first-order consistent value f0 there.
+/// The Shepard average (f0 alone) is biased by a one-sided support: at the mirror point of a
+/// wall's first layer, dx / 2 from the wall, the fluid lies mostly beyond it, and the ghost
+/// velocity then dragged `poiseuille` as if its walls stood 0.12-0.15 dx inside the fluid
+/// (u_max 1.2 % low at 40 particles across, h/dx = 1.5).
+#[derive(Debug, Default, Clone, Copy)]
+struct LinearFit {
+    /// sum w [1, dx, dy] (x) [1, dx, dy], upper triangle: s00 s01 s02 s11 s12 s22.
+    m: [f64; 6],
+    /// sum w f_c [1, dx, dy] for each component c.
+    b: [[f64; 3]; 2],
+}
+
+impl LinearFit {
+    fn add(&mut self, w: f64, d: [f64; 2], f: [f64; 2]) {
+        let e = [1.0, d[0], d[1]];
+        self.m[0] += w;
+        self.m[1] += w * d[0];
+        self.m[2] += w * d[1];
+        self.m[3] += w * d[0] * d[0];
+        self.m[4] += w * d[0] * d[1];
+        self.m[5] += w * d[1] * d[1];
+        for (bc, fc) in self.b.iter_mut().zip(f) {
+            for (bk, ek) in bc.iter_mut().zip(e) {
+                *bk += w * fc * ek;
+            }
+        }
+    }
+
+    /// f0 from the 3x3 normal equations (Cramer's rule); the Shepard average where they are
+    /// ill-conditioned (samples on a line, too few), None without samples.
+    fn value(&self) -> Option<[f64; 2]> {
+        let [a, b, c, d, e, f] = self.m;
+        if a <= 0.0 {
+            return None;
+        }
+        // Cofactors of the first column of [[a b c] [b d e] [c e f]].
+        let (k0, k1, k2) = (d * f - e * e, c * e - b * f, b * e - c * d);
+        let det = a * k0 + b * k1 + c * k2;
+        // The determinant's scale a^3 <|d|^2>^2 = a (d + f)^2; below 1e-3 of it, fall back.
+        let scale = a * (d + f) * (d + f);
+        if !(det.is_finite() && det > 1e-3 * scale) {
+            return Some([self.b[0][0] / a, self.b[1][0] / a]);
+        }
+        let f0 = |r: &[f64; 3]| (k0 * r[0] + k1 * r[1] + k2 * r[2]) / det;
+        Some([f0(&self.b[0]), f0(&self.b[1])])
+    }
 }
 
 /// The mirror image of a wall particle across the wall lines of the box `walls` =

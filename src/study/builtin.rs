@@ -15,11 +15,12 @@ pub struct BuiltinStudy {
 }
 
 pub const BUILTIN_STUDIES: &[BuiltinStudy] = &[
-    // 25, 50 and 100 particles across the box; the kernel size and the integrator at each.
+    // 25, 50 and 100 particles across the box; the kernel size and the shifting's strength at
+    // each (the integrators and step sizes: the README's second Taylor-Green sweep).
     BuiltinStudy {
         scene: "taylor-green",
         dx: &[0.04, 0.02, 0.01],
-        vary: &["resolution.h_over_dx=1.33,1.5,2.0", "time.integrator=symplectic,rk4"],
+        vary: &["resolution.h_over_dx=1.33,1.5,2.0", "physics.shifting_strength=1,6,12,24"],
         t_end: None,
     },
     // 10, 20 and 40 particles across the channel.
