@@ -166,9 +166,11 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
 /// ghost velocities were Shepard averages at the mirror points (now fitted linearly).
 ///
 /// NOT the issue's target in full: this window is the jet's start. In the steady flow
-/// (t = 40-60 s, before the plate's ghosts were fitted) J was 0.81-0.85 J0 from 0.5 b to 6 b
-/// (`free_jet_matches_bickley`'s run), lost within half a slot width of the exit, where the
-/// static pressure averaged -0.9 Pa (the inlet's pulses, see there). Open (issue 3).
+/// (t = 40-60 s) J is 0.83-0.87 J0 from 0.5 b to 6 b (`free_jet_matches_bickley`'s run).
+/// Where the pressure was averaged without aliasing the inlet's 20 Hz pulse (147 states in
+/// t = 6-8 s, the study's 20 b x 12 b box), the flow force J + int (p - p_amb) dy / rho0 was
+/// 0.98-1.04 J0 over 0.5-6 b while J dipped to 0.84 at 1 b: the near field holds 10-16 % of
+/// the momentum as a pressure excess (+0.6 Pa on the axis at 2 b). Open (issue 3).
 #[test]
 fn free_jet_keeps_its_momentum() {
     let r = run("free-jet", &[], 0.0, [8.0, 10.0], &[2.0, 3.0, 4.0, 6.0, 8.0]);
@@ -183,18 +185,20 @@ fn free_jet_keeps_its_momentum() {
 /// within 10 % of Bickley's for K = U0^2 b and the scene's nu, with one fitted virtual origin x0.
 ///
 /// Not met yet, hence also ignored in CI. Measured over t = 40-60 s (41 snapshots) and 10-30 b
-/// (the flow beyond 32 b is not the jet's alone: see below), with the pressure zones letting
-/// fluid in at their total pressure and their strips filling the outlet's corners: x0 = 5.4 b
-/// (the fit's origin is poorly fixed by 10-30 b), decay exponent -0.230, growth exponent
-/// 0.493, amplitudes 0.74 and 1.79 of Bickley's. Taken station by station from the exit, u_m
-/// is 0.82-0.85 of Bickley's and y_half 1.29-1.46 of it over 10-30 b, while J = 0.95-1.10 J0
-/// there: the jet carries its momentum but is slower and wider, as if its viscosity were
-/// 1.7 nu. (Before the total-pressure inflow: x0 = 1.2 b, -0.433, 0.709, amplitudes 0.73 and
-/// 1.38, with J falling to 0.56 J0 at 35 b. Filling the corners changed the jet by under 3 %.)
+/// (the flow beyond 32 b is not the jet's alone: see below), with the no-slip plate's ghost
+/// velocities fitted linearly at their mirror points: x0 = 5.9 b (the fit's origin is poorly
+/// fixed by 10-30 b), decay exponent -0.202, growth exponent 0.473, amplitudes 0.74 and 1.93
+/// of Bickley's. Taken station by station from the exit, u_m is 0.83-0.86 of Bickley's and
+/// y_half 1.30-1.51 of it over 10-30 b: the jet is slower and wider, as if its viscosity were
+/// 1.7 nu. (With Shepard-averaged ghosts: x0 = 5.4 b, -0.230, 0.493, amplitudes 0.74 and 1.79,
+/// with J = 0.95-1.10 J0 over 10-30 b. Before the total-pressure inflow: x0 = 1.2 b, -0.433,
+/// 0.709, amplitudes 0.73 and 1.38, with J falling to 0.56 J0 at 35 b.)
 /// What the time-mean field shows (`jetsph free-jet --no-window --set output.every=0.5`):
 /// - The whole box sits 0.1-0.4 Pa below its open sides' ambient 0 (rho 2-4e-4 below rho0;
 ///   the drop is within 1 cm of the sides), with the jet running; still water in the same box
-///   stays at -0.006 Pa. That draws 10-13 mm/s in through the top and bottom
+///   stays at -0.006 Pa. The offset scales with the background pressure (t = 15-20 s, 1-10 b
+///   out, 5-10 b aside: -0.13 Pa at p_b = 5 Pa, -0.045 Pa at 2.5 Pa), as a zeroth-order
+///   error of the pressure sum at the strips' edge would. That draws 10-13 mm/s in through the top and bottom
 ///   near the plate, 2-4 times the entrainment the laminar jet needs, and the surplus runs
 ///   beside the jet as a coflow of 5-10 mm/s at |y| = 3-7 b, 15-30 b out: the profile's tails
 ///   are fatter than sech^2 and y_half is measured partly on the coflow.
@@ -203,8 +207,9 @@ fn free_jet_keeps_its_momentum() {
 ///   there.
 /// - The inflow's lattice rows cross the inlet every dx / U0 = 0.05 s and pulse the pressure
 ///   at the exit by +-2 Pa (40 % of rho0 U0^2 / 2); the box's acoustic modes (1-2 Hz) swing
-///   it by +-1 Pa. Samples 0.5 s apart see the pulse at one phase; the velocity's share,
-///   p / (rho0 c0), is 0.3-2 mm/s.
+///   it by +-1 Pa. Samples 0.5 s apart see the pulse at one phase (the exit's mean pressure
+///   read -1.5 Pa so; averaged over 147 states 0.0137 s apart it is -0.4 Pa from ambient at
+///   0.5 b and +0.6 Pa at 2 b); the velocity's share, p / (rho0 c0), is 0.3-2 mm/s.
 ///
 /// All three are pressure errors of a few tenths of a pascal, against an entrainment flow
 /// whose dynamic pressure is 0.01-0.05 Pa: at c0 = 1 m/s they are density errors of 1e-4 to

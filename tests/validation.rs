@@ -84,7 +84,7 @@ fn taylor_green_rate_error(set: &[&str]) -> f64 {
 /// set (0.6-0.9 % over CFL 0.125-1 and shifting strengths 6-24: the weak compressibility's
 /// floor); bound 1 % (issue 2 asked for 2 %). With the viscous sum's former regularisation
 /// |r|^2 + 0.01 h^2 the rate was 2 % slow; with Sun et al.'s shifting strength (K = 1),
-/// 3.7 % fast. Without particle shifting this run blows up at t = 0.18 s.
+/// 3.7 % fast. Without particle shifting the lattice degrades (the rate 2.6 times exact).
 #[test]
 fn taylor_green_decay_rate_within_one_percent() {
     let e = taylor_green_rate_error(&[]);
