@@ -196,9 +196,9 @@ fn free_jet_keeps_its_momentum() {
 /// What the time-mean field shows (`jetsph free-jet --no-window --set output.every=0.5`):
 /// - The whole box sits 0.1-0.4 Pa below its open sides' ambient 0 (rho 2-4e-4 below rho0;
 ///   the drop is within 1 cm of the sides), with the jet running; still water in the same box
-///   stays at -0.006 Pa. The offset scales with the background pressure (t = 15-20 s, 1-10 b
-///   out, 5-10 b aside: -0.13 Pa at p_b = 5 Pa, -0.045 Pa at 2.5 Pa), as a zeroth-order
-///   error of the pressure sum at the strips' edge would. That draws 10-13 mm/s in through the top and bottom
+///   stays at -0.006 Pa. Halving the background pressure (2.5 Pa) cut it from -0.13 to
+///   -0.045 Pa at t = 15-20 s (1-10 b out, 5-10 b aside), but by t = 40-60 s it is -0.20 Pa
+///   at either, and the fit is no better there (x0 = 3.7 b, exponents -0.131 and 0.763). That draws 10-13 mm/s in through the top and bottom
 ///   near the plate, 2-4 times the entrainment the laminar jet needs, and the surplus runs
 ///   beside the jet as a coflow of 5-10 mm/s at |y| = 3-7 b, 15-30 b out: the profile's tails
 ///   are fatter than sech^2 and y_half is measured partly on the coflow.
