@@ -134,3 +134,38 @@ pub fn mirror(walls: [f64; 4], x: f64, y: f64) -> (f64, f64) {
     };
     (mx, my)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A linear field is recovered exactly from a one-sided support (the fluid beyond a wall's
+    /// first-layer mirror point), where the Shepard average is biased; samples on a line fall
+    /// back to that average; no samples, no value.
+    #[test]
+    fn linear_fit_is_exact_on_one_side_and_falls_back_on_a_line() {
+        let field = |x: f64, y: f64| [0.3 + 2.0 * x - y, -0.1 + 0.5 * y];
+        let mut fit = LinearFit::default();
+        let (mut sw, mut sf) = (0.0, 0.0);
+        for i in -3..=3 {
+            for j in 0..=3 {
+                let d = [i as f64 * 0.1, j as f64 * 0.1 - 0.05];
+                let w = 1.0 / (1.0 + d[0] * d[0] + d[1] * d[1]);
+                let f = field(d[0], d[1]);
+                fit.add(w, d, f);
+                sw += w;
+                sf += w * f[0];
+            }
+        }
+        let v = fit.value().unwrap();
+        assert!((v[0] - 0.3).abs() < 1e-12 && (v[1] + 0.1).abs() < 1e-12, "{v:?}");
+        assert!((sf / sw - 0.3).abs() > 0.05, "the Shepard average is biased here");
+
+        let mut line = LinearFit::default();
+        for i in 0..4 {
+            line.add(1.0, [i as f64 * 0.1, 0.0], [i as f64, 0.0]);
+        }
+        assert_eq!(line.value().unwrap(), [1.5, 0.0]);
+        assert!(LinearFit::default().value().is_none());
+    }
+}
