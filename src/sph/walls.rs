@@ -12,10 +12,10 @@
 //! where v~(r_w*) is the fluid velocity at the wall particle's mirror image r_w* across the
 //! wall line (Marrone et al. 2011's ghost rule), fitted there by kernel-weighted least squares
 //! to a linear field (first-order consistent on the one-sided support near the wall), so the
-//! ghost velocity continues the fluid's velocity profile antisymmetrically through the wall. Adami's simpler
-//! v~ = sum_f v_f W_wf / sum_f W_wf, averaged around the wall particle itself, gives a deep
-//! layer the velocity of the first fluid row and made `poiseuille` 3.5 % too fast at 40
-//! particles across (the mirror rule: see the poiseuille test).
+//! ghost velocity continues the fluid's velocity profile antisymmetrically through the wall.
+//! Adami's simpler v~ = sum_f v_f W_wf / sum_f W_wf, averaged around the wall particle itself,
+//! gives a deep layer the velocity of the first fluid row and made `poiseuille` 3.5 % too fast
+//! at 40 particles across (the mirror rule: see the poiseuille test).
 //!
 //! Walls here are static (v_wall = 0, a_w = 0). A free-slip wall is skipped by the viscous sum.
 
