@@ -154,6 +154,20 @@ fn forced_instability_stops_within_a_few_steps_naming_what_failed() {
     }
 }
 
+/// A box that empties through its open sides is stopped, though each particle that leaves
+/// does so legitimately: the still tank with its bed opened falls out freely, and half its
+/// fluid has left when the column has dropped a quarter of its 0.5 m depth, at
+/// t = sqrt(0.5 m / g) = 0.226 s (measured: stopped at 0.2265 s, 624 of 1250 particles left).
+/// (A free jet at zero background pressure with the tensile switch drained to 6 % of its fluid
+/// over 30 s and ran on to its end before this check.)
+#[test]
+fn draining_box_is_stopped() {
+    let (_, rep) = run("hydrostatic", &["domain.bottom=open", "time.t_end=1.0"]);
+    let err = rep.instability.expect("a draining box is unstable");
+    assert!(err.what.contains("draining"), "{err}");
+    assert!((err.t - (0.5f64 / 9.81).sqrt()).abs() < 0.02, "stopped at t = {}", err.t);
+}
+
 /// (d) Uniform channel flow for `n` flow-through times (L / U = 1 s): no instability, fluid
 /// mass and mean depth within 1 % of their initial values at every output, mass booked
 /// exactly, and in/out flow rates matched over the last flow-through time.

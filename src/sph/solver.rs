@@ -17,6 +17,12 @@ use crate::scene::{Integrator, Scene, Side};
 /// unstable: ten times the 1 % the sound-speed rule aims at.
 pub const MAX_DENSITY_ERROR: f64 = 0.1;
 
+/// Smallest share of its starting fluid particles a run with open sides may keep before it is
+/// declared unstable: a free jet at zero background pressure (tensile switch on) drained from
+/// 20,000 fluid particles to 1,220 over 30 s through its open sides, every particle's density
+/// in bounds, and ran on to the end as if nothing had happened.
+pub const MIN_FLUID_SHARE: f64 = 0.5;
+
 /// Steps the neighbour skin is sized for where lists are kept over steps. `jetsph bench` at
 /// 100k particles (h/dx = 1.33): 4.17e6 particle-updates/s sized for 1 step, 4.55e6 for 2,
 /// 5.00e6 for 3, 4.95e6 for 4, 4.44e6 for 6 (longer lists cost more than the searches saved).
@@ -104,6 +110,8 @@ pub struct Solver {
     /// K of the shifting displacement (see [`equations::shifting`]).
     shifting_strength: f64,
     dx: f64,
+    /// Fluid particles at the start (the drain check's reference).
+    n_fluid0: usize,
     zones: Vec<open_boundary::Zone>,
     open_sides: Vec<open_boundary::Side>,
     imposed: open_boundary::ImposedPressure,
@@ -139,6 +147,7 @@ impl Solver {
         let grid =
             CellGrid::new(axis(d.x[0], d.x[1], d.left, d.right), axis(d.y[0], d.y[1], d.bottom, d.top));
         let integrator = scene.time.integrator;
+        let n_fluid0 = parts.kind.iter().filter(|&&k| k == Kind::Fluid).count();
         Solver {
             parts,
             model,
@@ -171,6 +180,7 @@ impl Solver {
             shifting: scene.physics.shifting,
             shifting_strength: scene.physics.shifting_strength,
             dx: res.dx,
+            n_fluid0,
             zones: open_boundary::zones(scene, layers),
             open_sides: open_boundary::open_sides(scene),
             imposed: setup::imposed_pressure(scene, c0),
@@ -950,9 +960,24 @@ impl Solver {
                 Some((p.id[i], what))
             })
             .min_by_key(|b| b.0);
-        match bad {
-            None => Ok(()),
-            Some((_, what)) => Err(Instability { t: self.t, step: self.step, what }),
+        if let Some((_, what)) = bad {
+            return Err(Instability { t: self.t, step: self.step, what });
         }
+        // Particles leave through open sides one by one, each legitimately: only their count
+        // shows a box emptying.
+        if self.open_sides.is_empty() || self.n_fluid0 == 0 {
+            return Ok(());
+        }
+        let n = p.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count();
+        if (n as f64) < MIN_FLUID_SHARE * self.n_fluid0 as f64 {
+            let what = format!(
+                "the fluid is draining out through the open sides: {n} fluid particles of the {} at the start \
+                 (bound {:.0}%)",
+                self.n_fluid0,
+                100.0 * MIN_FLUID_SHARE
+            );
+            return Err(Instability { t: self.t, step: self.step, what });
+        }
+        Ok(())
     }
 }
