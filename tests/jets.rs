@@ -159,23 +159,102 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
     );
 }
 
-/// The free jet's near field, 2-8 b (the head of the starting jet passes 10 b at about 7 s),
-/// t = 8-10 s, in the scene's own box: in a box of 20 x 12 slot widths the jet drew a
-/// through-flow and J rose 35 % by 8 b. Measured: J / J0 = 0.927, 0.938, 0.933, 1.002, 0.992
-/// at 2, 3, 4, 6, 8 b; mass flux 1.000 rho0 U0 b. At 2 b J was 0.882 while the nozzle plate's
-/// ghost velocities were Shepard averages at the mirror points (now fitted linearly).
+/// Sums over the fluid particles of a slab 2 dx thick across the jet's axis at distance `s`
+/// from the exit, within `reach` of the axis: the pressure's force on the section,
+/// P = int (p / rho0) dn, and the x-momentum carried out through the slab's two ends at
+/// |n| = reach between the exit and s, int u_s u_n dx (each from slabs 2 dx thick, V = dx^2).
+fn pressure_and_sides(
+    snap: &jetsph::sph::Snapshot,
+    exit: &jetsph::sph::JetExit,
+    dx: f64,
+    rho0: f64,
+    s: f64,
+    reach: f64,
+) -> (f64, f64) {
+    let (d, n) = (exit.direction, [-exit.direction[1], exit.direction[0]]);
+    let (mut p, mut side) = (0.0, 0.0);
+    for i in (0..snap.len()).filter(|&i| snap.kind[i] == jetsph::sph::Kind::Fluid) {
+        let (rx, ry) = (snap.x[i] - exit.centre[0], snap.y[i] - exit.centre[1]);
+        let (si, ni) = (rx * d[0] + ry * d[1], rx * n[0] + ry * n[1]);
+        if (si - s).abs() < dx && ni.abs() <= reach {
+            p += snap.p[i] / rho0 * dx / 2.0;
+        }
+        if si > 0.0 && si < s && (ni.abs() - reach).abs() < dx {
+            let (us, un) = (snap.u[i] * d[0] + snap.v[i] * d[1], snap.u[i] * n[0] + snap.v[i] * n[1]);
+            side += us * un * ni.signum() * dx / 2.0;
+        }
+    }
+    (p, side)
+}
+
+/// The free jet's near field, 2-8 b, t = 14-16 s (the starting jet's head, and the slug of
+/// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s), in the scene's own box: its momentum
+/// balance closes. For the control volume from the nozzle plate to the station s, 5 b each
+/// side of the axis,
+/// ```text
+/// J(s) + P(s) + S(s) = U0^2 b + P(0)
+/// ```
+/// with J = int u^2 dn the jet's momentum flux at s, P = int p / rho0 dn the pressure's force
+/// on a face (P(0) on the plate and the slot, from the first two rows), S the x-momentum
+/// carried out through the volume's sides (viscous stresses are below 1 % of U0^2 b): the
+/// nozzle delivers U0^2 b and the scheme saps none of it, within 10 % of U0^2 b. The pressures
+/// are averaged over 147 states 0.0137 s apart, off the beat of the inlet's lattice rows
+/// (which cross it every dx / U0 = 0.05 s and pulse the exit's pressure by +-2 Pa).
+/// Measured: P(0) = -0.290 U0^2 b; J = 0.977, 0.955, 0.936, 0.914, 0.878 U0^2 b and the balance
+/// (J + P + S) / (U0^2 b + P(0)) = 1.050, 1.065, 1.070, 1.047, 0.993 at 2, 3, 4, 6, 8 b; mass
+/// flux 1.000 rho0 U0 b. At h = 1.5 dx: J 0.74-0.79, balance 0.90-0.92.
 ///
-/// NOT the issue's target in full: this window is the jet's start. In the steady flow
-/// (t = 40-60 s) J is 0.83-0.87 J0 from 0.5 b to 6 b (`free_jet_matches_bickley`'s run).
-/// Where the pressure was averaged without aliasing the inlet's 20 Hz pulse (147 states in
-/// t = 6-8 s, the study's 20 b x 12 b box), the flow force J + int (p - p_amb) dy / rho0 was
-/// 0.98-1.04 J0 over 0.5-6 b while J dipped to 0.84 at 1 b: the near field holds 10-16 % of
-/// the momentum as a pressure excess (+0.6 Pa on the axis at 2 b). Open (issue 3).
+/// J itself is not held within 10 % of U0^2 b (the issue's target, open): the jet entrains fluid
+/// along the plate, whose pressure falls below ambient, and the plate takes a part of the flux
+/// (`free_jet_matches_bickley`); in the steady flow (t = 40-60 s) J is 0.81-0.87 J0 over 1-8 b.
+/// With p_b = 5 Pa (before) this window's J was 0.93-1.00 J0 at t = 8-10 s, but that box sat
+/// 0.1-0.2 Pa below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let r = run("free-jet", &[], 0.0, [8.0, 10.0], &[2.0, 3.0, 4.0, 6.0, 8.0]);
-    assert_keeps_momentum("free-jet", &r, 0.1);
-    assert!((r.mass_flux - 1.0).abs() < 0.02, "{}", r.mass_flux);
+    let sc = scene::load("free-jet", &[]).unwrap().scene;
+    let jet = sc.jet.clone().unwrap();
+    let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
+    let j0 = u0 * u0 * b;
+    let stations = [2.0, 3.0, 4.0, 6.0, 8.0];
+    let reach = 5.0 * b;
+    let mut sim = Solver::new(&sc);
+    let window = [14.0, 16.0];
+    sim.run_to(window[0]).unwrap();
+    let m0 = sim.mass_jet();
+    let exit = sim.jet_exit().unwrap();
+    let (mut j, mut p, mut side) =
+        (vec![0.0; stations.len()], vec![0.0; stations.len()], vec![0.0; stations.len()]);
+    let mut p_plate = 0.0;
+    let samples = 147;
+    for k in 0..samples {
+        sim.run_to(window[0] + k as f64 * 0.0137).unwrap();
+        let snap = sim.snapshot();
+        p_plate += pressure_and_sides(&snap, &exit, dx, rho0, dx, reach).0 / samples as f64;
+        for (i, &sb) in stations.iter().enumerate() {
+            let s = sb * b;
+            j[i] += momentum_flux_particles(&snap, dx, exit.centre, exit.direction, s, reach, 0.0)
+                .unwrap_or_else(|| panic!("no jet at {sb} b, t = {}", sim.time()))
+                / samples as f64;
+            let (ps, ss) = pressure_and_sides(&snap, &exit, dx, rho0, s, reach);
+            p[i] += ps / samples as f64;
+            side[i] += ss / samples as f64;
+        }
+    }
+    let t1 = sim.time();
+    let mass_flux = (sim.mass_jet() - m0) / (t1 - window[0]) / (rho0 * u0 * b);
+    let inflow = j0 + p_plate;
+    eprintln!("free-jet: P(0) = {:.4} U0^2 b; nozzle mass flux {mass_flux:.4} rho0 U0 b", p_plate / j0);
+    for (i, sb) in stations.iter().enumerate() {
+        let balance = (j[i] + p[i] + side[i]) / inflow;
+        eprintln!(
+            "free-jet: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4} (of U0^2 b); balance {balance:.4}",
+            j[i] / j0,
+            p[i] / j0,
+            side[i] / j0
+        );
+        assert!(((j[i] + p[i] + side[i]) - inflow).abs() < 0.1 * j0, "{sb} b: balance {balance}");
+    }
+    assert!((mass_flux - 1.0).abs() < 0.02, "{mass_flux}");
 }
 
 /// The free jet against the laminar (Bickley) solution of physics.md section 8, time-averaged
@@ -184,80 +263,65 @@ fn free_jet_keeps_its_momentum() {
 /// within 10 %, and the amplitudes of u_m = A_u (x - x0)^(-1/3) and y_half = A_b (x - x0)^(2/3)
 /// within 10 % of Bickley's for K = U0^2 b and the scene's nu, with one fitted virtual origin x0.
 ///
-/// Not met yet, hence also ignored in CI. Measured over t = 40-60 s (41 snapshots) and 10-30 b
-/// (the flow beyond 32 b is not the jet's alone: see below), with the no-slip plate's ghost
-/// velocities fitted linearly at their mirror points: x0 = 5.9 b (the fit's origin is poorly
-/// fixed by 10-30 b), decay exponent -0.202, growth exponent 0.473, amplitudes 0.74 and 1.93
-/// of Bickley's. Taken station by station from the exit, u_m is 0.83-0.86 of Bickley's and
-/// y_half 1.30-1.51 of it over 10-30 b: the jet is slower and wider, as if its viscosity were
-/// 1.7 nu. (With Shepard-averaged ghosts: x0 = 5.4 b, -0.230, 0.493, amplitudes 0.74 and 1.79,
-/// with J = 0.95-1.10 J0 over 10-30 b. Before the total-pressure inflow: x0 = 1.2 b, -0.433,
-/// 0.709, amplitudes 0.73 and 1.38, with J falling to 0.56 J0 at 35 b.)
+/// Not met yet, hence also ignored in CI. Measured over t = 40-60 s (41 snapshots), 10-30 b, at
+/// the scene's h = 1.33 dx and p_b = 1 Pa: x0 = -0.3 b, decay exponent -0.302, growth exponent
+/// 0.797 (fails), amplitudes 0.858 and 1.155 of Bickley's (both fail).
 ///
 /// The test also prints the two errors apart. A_u^2 A_b is 0.661 K, and A_u A_b^2 is
 /// 4.66 nu whatever K is, so the jet's own K (the particle sum of u^2 at the stations) and
-/// an effective viscosity nu_eff = nu (A_u / Bickley's) (A_b / Bickley's)^2 follow. Over
-/// t = 40-60 s, 10-30 b:
-/// - h = 1.33 dx (the scene's): the fit above; K = 1.13 U0^2 b (1.06-1.19 over 10-30 b: the
-///   sum takes in the coflow beside the jet), nu_eff = 2.76 nu.
-/// - h = 1.5 dx: x0 = 2.0 b, exponents -0.310 and 0.631 (both within 10 %), amplitudes 0.778
-///   and 1.334; K = 0.82 U0^2 b (0.79-0.83 over 10-26 b, 0.89 at 30 b), and for that K the
-///   amplitudes are 0.888 and 1.249 of Bickley's: nu_eff = 1.38 nu. The scene stays at 1.33:
-///   at 1.5, J at 2 b in `free_jet_keeps_its_momentum`'s start-up window falls to 0.858 J0.
-/// - h = 2 dx: x0 = 1.4 b, exponents -0.244 and 0.667, amplitudes 0.847 and 1.244; K = 0.91
-///   U0^2 b (0.83 at 10 b, rising to 1.17 at 30 b), nu_eff = 1.31 nu.
-/// - The box twice as wide (|y| < 25 b, h = 1.33 dx, 42k particles, 34 min): worse. J rises
-///   from 0.77 J0 at 10 b to 1.31 at 30 b and y_half reaches 5.7 b at 30 b: more open side,
-///   more fluid drawn in beside the jet.
-/// - Shifting on (K = 12, h = 1.5 dx) deflects the jet: over t = 35-45 s its centre sits 1.3 b
-///   off the axis at 5 b and 8 b off at 20 b.
+/// an effective viscosity nu_eff = nu (A_u / Bickley's) (A_b / Bickley's)^2 follow. Here K is
+/// 0.867 U0^2 b (0.78 at 10 b, rising to 0.99 at 30 b), the amplitudes for it 0.944 and 1.102,
+/// and nu_eff = 1.145 nu. At h = 1.5 dx (same p_b): x0 = -2.8 b, exponents -0.323 and 0.887,
+/// amplitudes 0.894 and 1.053; K = 0.874 U0^2 b (0.77 to 1.01), amplitudes for it 0.979 and
+/// 1.006, nu_eff = 0.99 nu: there the scheme's viscosity is right, and what is left is that the
+/// jet carries less momentum than the nozzle gives it, and gains some along the way.
+/// - Less momentum: the jet entrains fluid along the nozzle plate, whose pressure falls below
+///   ambient. For a line sink of Bickley's entrainment, dQ/dx = 1.10 (K nu)^(1/3) x^(-2/3),
+///   with its image in the plate, the speed along it is v = 1.10 (K nu)^(1/3) |y|^(-2/3): a
+///   suction rho v^2 / 2 of 0.55 Pa at 1.1 b from the slot's centre, 0.23 Pa at 2.1 b, 0.07 Pa
+///   at 5 b and 0.04 Pa at 8 b, where the plate's first fluid column reads 0.28, 0.25,
+///   0.10-0.15 (3-6 b) and 0.02-0.05 Pa (7-10 b).
+///   Integrated beyond |y| = c it takes 3.6 Re^(-2/3) (b / c)^(1/3) U0^2 b off the jet's
+///   momentum flux, 0.30-0.38 U0^2 b at Re = 30 for c = 2 b to b; the plate's pressure
+///   integrated over the first column is -0.31 U0^2 b (h = 1.5 dx), and in the steady flow J is
+///   0.81-0.87 J0 over 1-8 b (0.77-0.82 at 1.5 dx). This is the decay of momentum flux of jets through walls that W. Schneider
+///   analysed (J. Fluid Mech., 1985; not checked against the paper here): Bickley's amplitudes
+///   for K = U0^2 b are not reachable at Re = 30 from a slot in a wall.
+/// - The gain beyond 20 b: the box's far half sits about 0.15 Pa below its sides' ambient
+///   (int p dy / rho0 = -0.44 U0^2 b across it at 30 b, h = 1.5 dx), draws 6-7 mm/s in through
+///   the top and bottom over 5-20 b (the jet's entrainment needs 2-4) and pushes the surplus
+///   along beside the jet: y_half grows as x^0.80 (x^0.89 at 1.5 dx).
 ///
-/// At h = 1.5-2 dx, where no coflow enters the sum, K falls short of U0^2 b through the plate.
-/// The jet entrains fluid along it, and the plate's pressure falls below ambient by
-/// rho v^2 / 2. For a line sink of Bickley's entrainment, dQ/dx = 1.10 (K nu)^(1/3) x^(-2/3),
-/// with its image in the plate, the speed along the plate is v = 1.10 (K nu)^(1/3) |y|^(-2/3):
-/// a suction of 0.27 Pa at 1.9 b from the slot's centre and 0.75 Pa at 0.9 b, where the first
-/// fluid row measured 0.28 and 1.2 Pa (h = 1.5 dx, t = 40-60 s). Integrated over the plate
-/// beyond |y| = c, it takes 3.6 Re^(-2/3) (b / c)^(1/3) U0^2 b off the jet's momentum flux:
-/// 0.30-0.38 U0^2 b at Re = 30 for c = 2b to b. That is the order of the 18 % measured (the
-/// model overstates the entrainment near the slot), and it vanishes only as Re grows: this is
-/// the decay of momentum flux of jets through walls that W. Schneider analysed (J. Fluid
-/// Mech., 1985; not checked against the paper here). So Bickley's amplitudes for K = U0^2 b
-/// are not reachable at Re = 30 from a slot in a wall. With the jet's own K, the half-width
-/// is still 25 % wide.
-/// What the time-mean field shows (`jetsph free-jet --no-window --set output.every=0.5`):
-/// - The whole box sits 0.1-0.4 Pa below its open sides' ambient 0 (rho 2-4e-4 below rho0;
-///   the drop is within 1 cm of the sides), with the jet running; still water in the same box
-///   stays at -0.006 Pa. Halving the background pressure (2.5 Pa) cut it from -0.13 to
-///   -0.045 Pa at t = 15-20 s (1-10 b out, 5-10 b aside), but by t = 40-60 s it is -0.20 Pa
-///   at either, and the fit is no better there (x0 = 3.7 b, exponents -0.131 and 0.763).
-///   That draws 10-13 mm/s in through the top and bottom near the plate, 2-4 times the
-///   entrainment the laminar jet needs, and the surplus runs beside the jet as a coflow of
-///   5-10 mm/s at |y| = 3-7 b, 15-30 b out: the profile's tails are fatter than sech^2 and
-///   y_half is measured partly on the coflow.
-/// - The starting jet's vortex pair does not leave: it splits at the outlet and its halves sit
-///   against the top and bottom sides at 40-45 b (cores at -1 Pa), passing fluid in and out
-///   there.
-/// - The inflow's lattice rows cross the inlet every dx / U0 = 0.05 s and pulse the pressure
-///   at the exit by +-2 Pa (40 % of rho0 U0^2 / 2); the box's acoustic modes (1-2 Hz) swing
-///   it by +-1 Pa. Samples 0.5 s apart see the pulse at one phase (the exit's mean pressure
-///   read -1.5 Pa so; averaged over 147 states 0.0137 s apart it is -0.4 Pa from ambient at
-///   0.5 b and +0.6 Pa at 2 b); the velocity's share, p / (rho0 c0), is 0.3-2 mm/s.
+/// Other settings, same window (`jetsph free-jet --no-window --set output.every=0.5 --set ...`):
+/// - p_b = 5 Pa (the scene's before): the box 0.1-0.2 Pa below ambient everywhere, the starting
+///   vortex pair parked against the top and bottom at 43 b, drawing fluid in at up to 39 mm/s
+///   and out beyond it, and the jet accelerating from 37 to 47 mm/s between 30 and 43 b. At
+///   h = 1.33 dx: x0 = 5.9 b, exponents -0.202 and 0.473, amplitudes 0.738 and 1.934,
+///   nu_eff = 2.76 nu; at 1.5 dx: x0 = 2.0 b, exponents -0.310 and 0.631, amplitudes 0.778 and
+///   1.334, K = 0.82 U0^2 b, nu_eff = 1.38 nu; at 2 dx: x0 = 1.4 b, -0.244 and 0.667, 0.847 and
+///   1.244, nu_eff = 1.31 nu. The box twice as wide (|y| < 25 b) was worse (J 0.77 to 1.31 J0
+///   from 10 to 30 b).
+/// - p_b = 0.5 Pa: the plate's suction near the slot (to -1.2 Pa) passes the walls' floor of
+///   -p_b and the plate stops holding it: J = 0.92-1.05 J0 over 1-8 b, K = 0.95 U0^2 b, but
+///   exponents -0.398 and 0.928.
+/// - p_b = 0 with the tensile switch: the box drained out through its sides (now stopped by
+///   the solver's drain check). Shifting on (K = 12, p_b = 5 Pa) deflected the jet.
 ///
-/// All three are pressure errors of a few tenths of a pascal, against an entrainment flow
-/// whose dynamic pressure is 0.01-0.05 Pa: at c0 = 1 m/s they are density errors of 1e-4 to
-/// 1e-3. Keeping them off the jet needs more room on every side (a box of 60 b by 50 b is
-/// 2.4 times the particles, and slower to settle) or sides that impose less than a pressure.
-///
-/// The run is 60 simulated seconds at 20k particles, 11 minutes on two idle cores.
+/// The run is 60 simulated seconds at 20k particles, 14 minutes on two idle cores.
 /// `cargo test --release --test jets -- --ignored free_jet_matches_bickley --nocapture`; with
 /// JETSPH_FREE_JET_RUN=DIR it analyses instead the snapshots of a finished
-/// `jetsph free-jet --no-window --out DIR --set output.every=0.5` run.
+/// `jetsph free-jet --no-window --out DIR --set output.every=0.5` run (JETSPH_FREE_JET_SET: the
+/// run's `--set` overrides, space separated; JETSPH_FREE_JET_SCENE: its scene, if not free-jet).
 #[test]
 #[ignore]
 fn free_jet_matches_bickley() {
     use jetsph::diagnostics::jet::{MeanProfiles, bickley, fit_power_laws};
-    let sc = scene::load("free-jet", &[]).unwrap().scene;
+    // The run's scene and overrides, where it was not the built-in one as it stands.
+    let case = std::env::var("JETSPH_FREE_JET_SCENE").unwrap_or_else(|_| "free-jet".into());
+    let set: Vec<String> = std::env::var("JETSPH_FREE_JET_SET")
+        .map(|s| s.split_whitespace().map(str::to_string).collect())
+        .unwrap_or_default();
+    let sc = scene::load(&case, &set).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, nu) = (jet.velocity, jet.width, sc.fluid.nu.unwrap());
     let window = [40.0, sc.time.t_end];
@@ -269,11 +333,17 @@ fn free_jet_matches_bickley() {
     let mut n = 0;
     // The jet's own momentum flux at the stations, summed over the particles (see below).
     let mut k_sum = vec![0.0; stations.len()];
+    // And in the near field, with `free_jet_keeps_its_momentum`'s slab (5 b each side).
+    let near = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0];
+    let mut j_near = vec![0.0; near.len()];
     let mut add_k = |snap: &jetsph::sph::Snapshot| {
+        let (dx, dir) = (sc.resolution.dx, exit.direction);
         for (k, &s) in k_sum.iter_mut().zip(&stations) {
-            let dir = exit.direction;
-            *k += momentum_flux_particles(snap, sc.resolution.dx, exit.centre, dir, s, 11.0 * b, 0.0)
-                .unwrap_or(f64::NAN);
+            *k += momentum_flux_particles(snap, dx, exit.centre, dir, s, 11.0 * b, 0.0).unwrap_or(f64::NAN);
+        }
+        for (j, &s) in j_near.iter_mut().zip(&near) {
+            *j +=
+                momentum_flux_particles(snap, dx, exit.centre, dir, s * b, 5.0 * b, 0.0).unwrap_or(f64::NAN);
         }
     };
     match std::env::var("JETSPH_FREE_JET_RUN") {
@@ -337,6 +407,10 @@ fn free_jet_matches_bickley() {
     // are also given for the K the jet carries over 10-30 b, which leaves the viscosity alone
     // to set them: nu_eff / nu = A_u A_b^2 / (Bickley's).
     let k_jet = k_sum.iter().sum::<f64>() / (k_sum.len() * n) as f64;
+    eprintln!(
+        "free-jet: J / J0 at {near:?} b {:.3?}",
+        j_near.iter().map(|j| j / (n as f64 * u0 * u0 * b)).collect::<Vec<_>>()
+    );
     let (ku, kb) = bickley(k_jet, nu, 1.0);
     eprintln!(
         "free-jet: the jet's K over 10-30 b {:.4} U0^2 b (stations {:.3?}); amplitude ratios for it {:.3} and {:.3}; \

@@ -324,8 +324,8 @@ fn free_jet_small(set: &[&str]) -> Vec<String> {
 
 /// (a) The same in a jet: the free jet (Re = 30, physical viscosity, no artificial viscosity
 /// to damp the acoustic noise) in its small box for 2 s. Interior pressure noise over the
-/// jet's dynamic pressure rho0 U0^2 / 2: measured 3.16e-2 with delta-SPH, 0.224 without
-/// (7.1 times); both runs 49 s wall together with the test below on two busy cores.
+/// jet's dynamic pressure rho0 U0^2 / 2: measured 3.35e-2 with delta-SPH, 0.247 without
+/// (7.4 times; 3.16e-2 and 0.224 at p_b = 5 Pa); both runs 10 s wall on two cores.
 #[test]
 fn jet_pressure_noise_without_delta_far_above_delta_sph() {
     let noise_of = |set: &[&str]| {
