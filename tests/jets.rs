@@ -87,8 +87,11 @@ fn tank_bottom_jet_keeps_its_momentum() {
 /// 5 b (measured before the ends let fluid in at their total pressure; 1.17 and 1.44 at 3 and
 /// 5 b with the open ends at a fixed level), while the
 /// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around it and the pressure inside it recovers from below hydrostatic on
-/// the way down (J plus the pressure-excess integral is the conserved flow force; the
-/// tank's acoustic pressure noise, +-200 Pa, swamped that integral when we tried).
+/// the way down (J plus the pressure-excess integral is the conserved flow force). Sampled as
+/// in `momentum_balance` (192 states in t = 0.8-1.4 s, pressure less the hydrostatic), the
+/// balance J + P + S over U0^2 b + P(0) is 1.071, 1.086, 1.087, 0.958, 0.698 at 1-5 b: it
+/// closes to 4 b, and at 5 b (4 b above the bed) the impingement's unsteady stagnation zone
+/// has begun. (tank-bottom-jet: 0.935, 1.004, 0.960, 0.913, 0.822.)
 #[test]
 fn tank_top_jet_keeps_its_momentum() {
     let r = run("tank-top-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0]);
@@ -161,13 +164,14 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
 
 /// Sums over the fluid particles of a slab 2 dx thick across the jet's axis at distance `s`
 /// from the exit, within `reach` of the axis: the pressure's force on the section,
-/// P = int (p / rho0) dn, and the x-momentum carried out through the slab's two ends at
+/// P = int (p - p_ref) / rho0 dn (p_ref the hydrostatic pressure under a free surface, whose
+/// weight it balances, else 0), and the x-momentum carried out through the slab's two ends at
 /// |n| = reach between the exit and s, int u_s u_n dx (each from slabs 2 dx thick, V = dx^2).
 fn pressure_and_sides(
     snap: &jetsph::sph::Snapshot,
     exit: &jetsph::sph::JetExit,
     dx: f64,
-    rho0: f64,
+    (rho0, p_ref): (f64, &dyn Fn(f64) -> f64),
     s: f64,
     reach: f64,
 ) -> (f64, f64) {
@@ -177,7 +181,7 @@ fn pressure_and_sides(
         let (rx, ry) = (snap.x[i] - exit.centre[0], snap.y[i] - exit.centre[1]);
         let (si, ni) = (rx * d[0] + ry * d[1], rx * n[0] + ry * n[1]);
         if (si - s).abs() < dx && ni.abs() <= reach {
-            p += snap.p[i] / rho0 * dx / 2.0;
+            p += (snap.p[i] - p_ref(snap.y[i])) / rho0 * dx / 2.0;
         }
         if si > 0.0 && si < s && (ni.abs() - reach).abs() < dx {
             let (us, un) = (snap.u[i] * d[0] + snap.v[i] * d[1], snap.u[i] * n[0] + snap.v[i] * n[1]);
@@ -187,7 +191,75 @@ fn pressure_and_sides(
     (p, side)
 }
 
-/// The free jet's near field, 2-8 b, t = 14-16 s (the starting jet's head, and the slug of
+/// The momentum balance of a jet's near field over `window`, sampled in `samples` states spread
+/// evenly over it (off the beat of the inlet's lattice rows), at `stations` (slot widths from
+/// the exit), 5 b each side of the axis: J(s) + P(s) + S(s) against U0^2 b + P(0) (see
+/// `free_jet_keeps_its_momentum`). Returns J / (U0^2 b) and the balance's miss
+/// (J + P + S - U0^2 b - P(0)) / (U0^2 b) at each station, and the nozzle's mass flux over
+/// rho0 U0 b.
+fn momentum_balance(
+    case: &str,
+    window: [f64; 2],
+    samples: usize,
+    stations: &[f64],
+) -> (Vec<f64>, Vec<f64>, f64) {
+    let sc = scene::load(case, &[]).unwrap().scene;
+    let jet = sc.jet.clone().unwrap();
+    let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
+    let c0 = jetsph::sph::setup::sound_speed(&sc);
+    let g = sc.fluid.gravity[1].abs();
+    let level = sc.fluid.blocks.iter().map(|bl| bl.y[1]).fold(f64::NEG_INFINITY, f64::max);
+    // The initial state's hydrostatic profile, p = rho0 c0^2 (exp(g (H - y) / c0^2) - 1).
+    let hydro = |y: f64| {
+        if sc.physics.free_surface && y < level {
+            rho0 * c0 * c0 * (g * (level - y) / (c0 * c0)).exp_m1()
+        } else {
+            0.0
+        }
+    };
+    let j0 = u0 * u0 * b;
+    let reach = 5.0 * b;
+    let mut sim = Solver::new(&sc);
+    sim.run_to(window[0]).unwrap();
+    let m0 = sim.mass_jet();
+    let exit = sim.jet_exit().unwrap();
+    let n = stations.len();
+    let (mut j, mut p, mut side) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut p_exit = 0.0;
+    let every = (window[1] - window[0]) / samples as f64;
+    for k in 0..samples {
+        sim.run_to(window[0] + k as f64 * every).unwrap();
+        let snap = sim.snapshot();
+        p_exit += pressure_and_sides(&snap, &exit, dx, (rho0, &hydro), dx, reach).0 / samples as f64;
+        for (i, &sb) in stations.iter().enumerate() {
+            let s = sb * b;
+            j[i] += momentum_flux_particles(&snap, dx, exit.centre, exit.direction, s, reach, 0.0)
+                .unwrap_or_else(|| panic!("{case}: no jet at {sb} b, t = {}", sim.time()))
+                / samples as f64;
+            let (ps, ss) = pressure_and_sides(&snap, &exit, dx, (rho0, &hydro), s, reach);
+            p[i] += ps / samples as f64;
+            side[i] += ss / samples as f64;
+        }
+    }
+    let mass_flux = (sim.mass_jet() - m0) / (sim.time() - window[0]) / (rho0 * u0 * b);
+    let inflow = j0 + p_exit;
+    eprintln!("{case}: P(0) = {:.4} U0^2 b; nozzle mass flux {mass_flux:.4} rho0 U0 b", p_exit / j0);
+    let balance: Vec<f64> = (0..n).map(|i| (j[i] + p[i] + side[i]) / inflow).collect();
+    for (i, sb) in stations.iter().enumerate() {
+        eprintln!(
+            "{case}: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4} (of U0^2 b); balance {:.4}",
+            j[i] / j0,
+            p[i] / j0,
+            side[i] / j0,
+            balance[i]
+        );
+    }
+    // The balance's miss in units of U0^2 b.
+    let miss = (0..n).map(|i| (j[i] + p[i] + side[i] - inflow) / j0).collect();
+    (j.iter().map(|j| j / j0).collect(), miss, mass_flux)
+}
+
+/// The free jet's near field, 2-8 b, t = 14-18 s (the starting jet's head, and the slug of
 /// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s), in the scene's own box: its momentum
 /// balance closes. For the control volume from the nozzle plate to the station s, 5 b each
 /// side of the axis,
@@ -198,11 +270,13 @@ fn pressure_and_sides(
 /// on a face (P(0) on the plate and the slot, from the first two rows), S the x-momentum
 /// carried out through the volume's sides (viscous stresses are below 1 % of U0^2 b): the
 /// nozzle delivers U0^2 b and the scheme saps none of it, within 10 % of U0^2 b. The pressures
-/// are averaged over 147 states 0.0137 s apart, off the beat of the inlet's lattice rows
-/// (which cross it every dx / U0 = 0.05 s and pulse the exit's pressure by +-2 Pa).
-/// Measured: P(0) = -0.290 U0^2 b; J = 0.977, 0.955, 0.936, 0.914, 0.878 U0^2 b and the balance
-/// (J + P + S) / (U0^2 b + P(0)) = 1.050, 1.065, 1.070, 1.047, 0.993 at 2, 3, 4, 6, 8 b; mass
-/// flux 1.000 rho0 U0 b. At h = 1.5 dx: J 0.74-0.79, balance 0.90-0.92.
+/// are averaged over 400 states 0.01 s apart, off the beat of the inlet's lattice rows (which
+/// cross it every dx / U0 = 0.05 s and pulse the exit's pressure by +-2 Pa) and over several
+/// periods of the box's 1-2 Hz acoustic modes (over t = 14-16 s in 147 states the balance read
+/// 1.05-1.07, or 1.08-1.12 with the states shifted by a fraction of their spacing).
+/// Measured: P(0) = -0.148 U0^2 b; J = 0.906, 0.895, 0.885, 0.884, 0.889 U0^2 b and the balance
+/// (J + P + S) / (U0^2 b + P(0)) = 0.988, 0.994, 1.004, 0.997, 1.000 at 2, 3, 4, 6, 8 b; mass
+/// flux 1.003 rho0 U0 b (t = 14-16 s, h = 1.5 dx: J 0.74-0.79, balance 0.90-0.92).
 ///
 /// J itself is not held within 10 % of U0^2 b (the target, open): the jet entrains fluid
 /// along the plate, whose pressure falls below ambient, and the plate takes a part of the flux
@@ -211,48 +285,9 @@ fn pressure_and_sides(
 /// 0.1-0.2 Pa below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let sc = scene::load("free-jet", &[]).unwrap().scene;
-    let jet = sc.jet.clone().unwrap();
-    let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
-    let j0 = u0 * u0 * b;
-    let stations = [2.0, 3.0, 4.0, 6.0, 8.0];
-    let reach = 5.0 * b;
-    let mut sim = Solver::new(&sc);
-    let window = [14.0, 16.0];
-    sim.run_to(window[0]).unwrap();
-    let m0 = sim.mass_jet();
-    let exit = sim.jet_exit().unwrap();
-    let (mut j, mut p, mut side) =
-        (vec![0.0; stations.len()], vec![0.0; stations.len()], vec![0.0; stations.len()]);
-    let mut p_plate = 0.0;
-    let samples = 147;
-    for k in 0..samples {
-        sim.run_to(window[0] + k as f64 * 0.0137).unwrap();
-        let snap = sim.snapshot();
-        p_plate += pressure_and_sides(&snap, &exit, dx, rho0, dx, reach).0 / samples as f64;
-        for (i, &sb) in stations.iter().enumerate() {
-            let s = sb * b;
-            j[i] += momentum_flux_particles(&snap, dx, exit.centre, exit.direction, s, reach, 0.0)
-                .unwrap_or_else(|| panic!("no jet at {sb} b, t = {}", sim.time()))
-                / samples as f64;
-            let (ps, ss) = pressure_and_sides(&snap, &exit, dx, rho0, s, reach);
-            p[i] += ps / samples as f64;
-            side[i] += ss / samples as f64;
-        }
-    }
-    let t1 = sim.time();
-    let mass_flux = (sim.mass_jet() - m0) / (t1 - window[0]) / (rho0 * u0 * b);
-    let inflow = j0 + p_plate;
-    eprintln!("free-jet: P(0) = {:.4} U0^2 b; nozzle mass flux {mass_flux:.4} rho0 U0 b", p_plate / j0);
-    for (i, sb) in stations.iter().enumerate() {
-        let balance = (j[i] + p[i] + side[i]) / inflow;
-        eprintln!(
-            "free-jet: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4} (of U0^2 b); balance {balance:.4}",
-            j[i] / j0,
-            p[i] / j0,
-            side[i] / j0
-        );
-        assert!(((j[i] + p[i] + side[i]) - inflow).abs() < 0.1 * j0, "{sb} b: balance {balance}");
+    let (_, miss, mass_flux) = momentum_balance("free-jet", [14.0, 18.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
+    for m in miss {
+        assert!(m.abs() < 0.1, "momentum balance misses by {m} U0^2 b");
     }
     assert!((mass_flux - 1.0).abs() < 0.02, "{mass_flux}");
 }
