@@ -909,7 +909,8 @@ impl Solver {
         Ok(())
     }
 
-    /// Stability checks on the fluid: finite values, density within bounds, inside the domain.
+    /// Stability checks on the fluid: finite values, density within bounds, inside the domain,
+    /// and with open sides at least [`MIN_FLUID_SHARE`] of the starting fluid particles left.
     /// Reports the first offending particle (lowest id) so the message is reproducible.
     fn check(&self) -> Result<(), Instability> {
         let p = &self.parts;
