@@ -194,29 +194,15 @@ fn pressure_and_sides(
 /// The momentum balance of a jet's near field over `window`, sampled in `samples` states spread
 /// evenly over it (off the beat of the inlet's lattice rows), at `stations` (slot widths from
 /// the exit), 5 b each side of the axis: J(s) + P(s) + S(s) against U0^2 b + P(0) (see
-/// `free_jet_keeps_its_momentum`). Returns J / (U0^2 b) and the balance's miss
-/// (J + P + S - U0^2 b - P(0)) / (U0^2 b) at each station, and the nozzle's mass flux over
-/// rho0 U0 b.
-fn momentum_balance(
-    case: &str,
-    window: [f64; 2],
-    samples: usize,
-    stations: &[f64],
-) -> (Vec<f64>, Vec<f64>, f64) {
+/// `free_jet_keeps_its_momentum`). Returns the balance's miss (J + P + S - U0^2 b - P(0)) /
+/// (U0^2 b) at each station, and the nozzle's mass flux over rho0 U0 b.
+fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f64]) -> (Vec<f64>, f64) {
     let sc = scene::load(case, &[]).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
-    let c0 = jetsph::sph::setup::sound_speed(&sc);
-    let g = sc.fluid.gravity[1].abs();
-    let level = sc.fluid.blocks.iter().map(|bl| bl.y[1]).fold(f64::NEG_INFINITY, f64::max);
-    // The initial state's hydrostatic profile, p = rho0 c0^2 (exp(g (H - y) / c0^2) - 1).
-    let hydro = |y: f64| {
-        if sc.physics.free_surface && y < level {
-            rho0 * c0 * c0 * (g * (level - y) / (c0 * c0)).exp_m1()
-        } else {
-            0.0
-        }
-    };
+    // The hydrostatic profile the open ends impose (0 without a free surface).
+    let imposed = jetsph::sph::setup::imposed_pressure(&sc, jetsph::sph::setup::sound_speed(&sc));
+    let hydro = |y: f64| imposed.at(y).0;
     let j0 = u0 * u0 * b;
     let reach = 5.0 * b;
     let mut sim = Solver::new(&sc);
@@ -244,19 +230,17 @@ fn momentum_balance(
     let mass_flux = (sim.mass_jet() - m0) / (sim.time() - window[0]) / (rho0 * u0 * b);
     let inflow = j0 + p_exit;
     eprintln!("{case}: P(0) = {:.4} U0^2 b; nozzle mass flux {mass_flux:.4} rho0 U0 b", p_exit / j0);
-    let balance: Vec<f64> = (0..n).map(|i| (j[i] + p[i] + side[i]) / inflow).collect();
     for (i, sb) in stations.iter().enumerate() {
         eprintln!(
             "{case}: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4} (of U0^2 b); balance {:.4}",
             j[i] / j0,
             p[i] / j0,
             side[i] / j0,
-            balance[i]
+            (j[i] + p[i] + side[i]) / inflow
         );
     }
-    // The balance's miss in units of U0^2 b.
     let miss = (0..n).map(|i| (j[i] + p[i] + side[i] - inflow) / j0).collect();
-    (j.iter().map(|j| j / j0).collect(), miss, mass_flux)
+    (miss, mass_flux)
 }
 
 /// The free jet's near field, 2-8 b, t = 14-18 s (the starting jet's head, and the slug of
@@ -285,7 +269,7 @@ fn momentum_balance(
 /// 0.1-0.2 Pa below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let (_, miss, mass_flux) = momentum_balance("free-jet", [14.0, 18.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
+    let (miss, mass_flux) = momentum_balance("free-jet", [14.0, 18.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
     for m in miss {
         assert!(m.abs() < 0.1, "momentum balance misses by {m} U0^2 b");
     }

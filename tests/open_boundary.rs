@@ -81,9 +81,10 @@ fn free_jet_stays_whole_through_pressure_zones() {
 /// size (20 b x 12 b) with the jet at 1 mm/s (c0 and the background pressure of the 0.1 m/s
 /// jet kept), 3 s. Every fluid particle stays below 2 mm/s (measured: 0.96 mm/s, the nozzle's
 /// own fluid; 1.05 mm/s at the former p_b = 5 Pa) and the box's mean pressure within 0.05 Pa
-/// of the sides' 0 (measured -0.006 Pa). Before the strips on the top and bottom reached into the corners beside the
-/// outlet, the corners' truncated kernels let the background pressure push fluid out there:
-/// 15.7 mm/s and -0.49 Pa here (measured with the corners left empty, p_b = 5 Pa).
+/// of the sides' 0 (measured -0.006 Pa). Before the strips on the top and bottom reached into
+/// the corners beside the outlet, the corners' truncated kernels let the background pressure
+/// push fluid out there: 15.7 mm/s and -0.49 Pa here (measured with the corners left empty,
+/// p_b = 5 Pa).
 #[test]
 fn still_water_behind_pressure_sides_stays_still() {
     use jetsph::diagnostics::reference::FREE_JET_BOX;
