@@ -68,11 +68,11 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.995, 0.952, 0.981, 0.982, 1.073 at 1-5 b; mass flux 1.011 rho0 U0 b
-/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.999 of the window's
-/// start at its end (0.984 before the open ends radiated long waves). With the ends letting
-/// fluid in at their static pressure (before their total pressure) J was 0.970, 0.959,
-/// 1.028, 0.996, 1.040.
+/// Measured: J / J0 = 1.000, 0.974, 1.008, 0.993, 1.063 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.001 of the window's
+/// start at its end (0.999 with the open ends at the imposed level, radiating long waves;
+/// 0.984 before they radiated). With the ends letting fluid in at their static pressure
+/// (before their total pressure) J was 0.970, 0.959, 1.028, 0.996, 1.040.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -82,7 +82,8 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.036, 1.015; mass flux 1.000 rho0 U0 b; fluid count 0.997.
+/// Measured: J / J0 = 1.084, 1.046; mass flux 1.000 rho0 U0 b; fluid count 1.000 (1.036,
+/// 1.015 and 0.997 with the open ends at the imposed level instead of holding their discharge).
 /// Further down J is not the jet's conserved quantity: it rose to 1.15, 1.30, 1.38 J0 at 3, 4,
 /// 5 b (measured before the ends let fluid in at their total pressure; 1.17 and 1.44 at 3 and
 /// 5 b with the open ends at a fixed level), while the

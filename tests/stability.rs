@@ -282,35 +282,28 @@ fn shifting_leaves_buffers_alone() {
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
 }
 
-/// Fifty transit times (10 s; 10-16 min): run with
+/// Fifty transit times (10 s; 10-25 min): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS as measured (the same steps, `jetsph tank-bottom-jet --no-window --t-end 10 --set
-/// output.every=0.5 --out DIR`, 90321 steps, 601 s wall on two cores): stable to the end and
-/// mass booked exactly. The open ends now radiate long waves (`open_boundary::radiate`): the
-/// start-up seiche that a fixed level reflected is gone, and for 20 transit times the tank
-/// holds (fluid count / start 0.991-1.008 to 4 s, far level 0.993-1.008 H to 3.5 s). From 4-5 s
-/// the jet's recirculation reaches the ends and they exchange fluid in two layers (out at
-/// 0.2 m/s along the surface, back in at 0.1-0.2 m/s along the bed); the net outflow of one end
-/// then falls to 0.01 m/s against the 0.05 m/s that carries the nozzle's flux out, and the
-/// tank fills: count 0.985 at 5 s, 1.044 at 9.5 s, 1.025 at 10 s; far level 0.973-1.038 H
-/// (with the ends letting fluid in at their total pressure, 663 s wall; at their static
-/// pressure it was 0.982-1.051 and 0.973-1.046 H). Near the ends the surface then stands
-/// 0.5-1.3 cm above H while the layers pass 20-28 l/s/m out on top and 10-22 back along the
-/// bed, against the 10 each end must carry out net. With the ends at a fixed level (before
-/// the radiation) it was 0.968-1.081 and 0.967-1.066.
-/// What the ends pass (`--set time.t_end=8 --set output.every=0.5`, right end, t = 8 s): at
-/// t = 4 s a uniform 0.05-0.07 m/s out over the whole depth, as the nozzle's flux needs; by
-/// 7-8 s the surface current carrying the jet's momentum out (J / 2 = u^2 delta a side) runs
-/// at 0.40-0.47 m/s over the top 5 cm, and 0.14-0.37 m/s come back in along the bed, where the
-/// fluid 1-5 cm inside the end sits 250-490 Pa below the hydrostatic pressure of H (the strip
-/// 100-190 Pa): the inflow is drawn in, not pushed. The surface current's own head,
-/// u^2 / 2g = 1.1 cm, is 5 % of H, so the level far from the jet moves by more than 1 % with
-/// the flow alone.
-/// Tried and not kept: a proportional-integral trim of the ends' level on the tank's volume,
-/// trim = -G (e + int e dt / T), e the volume's excess over the surface's length. At G = 2,
-/// T = 2 s: count 0.996-1.022, far level 0.986-1.024 H (the trim wound down to -1.7 cm by
-/// 9.75 s with the tank still 3.7 mm full); at G = 4, T = 1 s a particle left through the bed
-/// at the left end at t = 7.3 s. The bound stands (issue 5).
+/// FAILS on the far level only, as measured (`jetsph tank-bottom-jet --no-window --t-end 10
+/// --set output.every=0.5 --out DIR`, 90,324 steps): stable to the end, mass booked exactly,
+/// and the fluid count within 0.9974-1.0009 of its start (mass 1.0000-1.0017), since the open
+/// ends hold their discharge at the nozzle's flux plus a drain of any excess volume over 2 s
+/// (`open_boundary::hold_discharge`). The level far from the jet stays within 0.984-1.007 H:
+/// 0.987 H at 0.5 s, as the nozzle's first water reaches the ends, and 0.982-0.986 H at
+/// 4.5-5.5 s, when the jet's recirculation reaches them, then 0.988-0.996 H. With the mass
+/// held, what the far region lacks stands over the jet: averaged over t = 7-10 s the surface
+/// is 17 mm above H within 5 cm of the axis (the impingement's stagnation head) and 1-2 mm
+/// below H at 0.25-0.45 m (the set-down that drives the jet's momentum out through the ends;
+/// J / (2 g H) = 5 mm between the axis and the ends). Holding that level to 1 % would take
+/// 1.3 % more water in the tank.
+/// Before, with the ends at the imposed hydrostatic level alone (long waves radiated through
+/// them by Flather's condition), the count held to 4 s and then went from 0.985 (5 s) to 1.044
+/// (9.5 s), far level 0.973-1.038 H: once the recirculation reached the ends they exchanged
+/// fluid in two layers (out at 0.4-0.47 m/s along the surface, in at 0.14-0.37 m/s along the
+/// bed, drawn in by the recirculation's suction, 250-490 Pa below hydrostatic 1-5 cm inside),
+/// and the level could not set the net. A proportional-integral trim of the level on the
+/// volume held the count to 0.996-1.022 (G = 2, T = 2 s); at G = 4, T = 1 s a particle left
+/// through the bed.
 #[test]
 #[ignore = "50 transit times take 15-30 minutes"]
 fn tank_bottom_jet_fifty_transit_times() {

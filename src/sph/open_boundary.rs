@@ -63,9 +63,6 @@ pub struct Zone {
     pub nozzle: bool,
     /// Lanes of a moving nozzle that are opening or closing.
     pub ramps: Vec<LaneRamp>,
-    /// A pressure zone under a free surface: the elevation of its imposed level over the
-    /// scene's (m), which lets long waves leave ([`radiate`]).
-    pub surface: f64,
 }
 
 /// One lattice lane of a moving nozzle, opening or closing: its inflow speed's gain goes from
@@ -153,7 +150,6 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: 1.0,
             nozzle: true,
             ramps: Vec::new(),
-            surface: 0.0,
         });
     }
     for z in &scene.inflow {
@@ -174,7 +170,6 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: z.tracer,
             nozzle: false,
             ramps: Vec::new(),
-            surface: 0.0,
         });
     }
     let others = scene
@@ -200,7 +195,6 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
             tracer: 0.0,
             nozzle: false,
             ramps: Vec::new(),
-            surface: 0.0,
         });
     }
     out
@@ -311,14 +305,8 @@ pub struct ImposedPressure {
 
 impl ImposedPressure {
     pub fn at(&self, y: f64) -> (f64, f64) {
-        self.under(y, 0.0)
-    }
-
-    /// As [`Self::at`] under a level raised by `surface` (m).
-    pub fn under(&self, y: f64, surface: f64) -> (f64, f64) {
         let p = match self.hydrostatic {
-            Some((g, level)) if y < level + surface => {
-                let level = level + surface;
+            Some((g, level)) if y < level => {
                 self.rho0 * self.c0 * self.c0 * (g * (level - y) / (self.c0 * self.c0)).exp_m1()
             }
             _ => 0.0,
@@ -326,7 +314,7 @@ impl ImposedPressure {
         (p, density(p, self.rho0, self.c0))
     }
 
-    /// As [`Self::under`] for fluid entering the domain at inward normal speed `u_in` (m/s)
+    /// As [`Self::at`] for fluid entering the domain at inward normal speed `u_in` (m/s)
     /// from still surroundings at the imposed pressure: Bernoulli's static pressure
     /// ```text
     /// p = p_imposed - rho0 u_in^2 / 2   (u_in > 0; p_imposed where the flow leaves)
@@ -338,8 +326,8 @@ impl ImposedPressure {
     /// (0.86 U0) and out through it, and the jet's J fell from 0.80-0.84 J0 at 10-20 b to
     /// 0.56 J0 at 35 b; with this pressure the inflow peaks at 30 mm/s and J holds
     /// 0.90-1.04 J0 over 10-30 b.
-    pub fn entering(&self, y: f64, surface: f64, u_in: f64) -> (f64, f64) {
-        let (p, rho) = self.under(y, surface);
+    pub fn entering(&self, y: f64, u_in: f64) -> (f64, f64) {
+        let (p, rho) = self.at(y);
         if u_in <= 0.0 {
             return (p, rho);
         }
@@ -451,23 +439,37 @@ pub fn extrapolate_buffers(
     }
 }
 
-/// Lets long surface waves leave through the pressure zones under a free surface. Each zone's
-/// imposed level rides at
+/// Time over which a tank's open ends return its water volume to the start's (s).
+pub const VOLUME_RELAXATION: f64 = 2.0;
+
+/// Sets the discharge of the pressure zones under a free surface (a tank's open ends). Each
+/// strip keeps the velocity profile it copies from the fluid beside it, so a two-layer
+/// exchange passes, shifted by one outward speed so that its mean outward speed is
 /// ```text
-/// eta_b = sqrt(H / g) (u_out - u_ext)
+/// u_b = Q_in / (n H) + (V - V0) / (n H T_V)
 /// ```
-/// over the scene's (Flather's radiation condition for shallow water): u_out is the strip's
-/// mean outward speed (it copies the fluid's next to it), u_ext the outflow that carries the
-/// inflows' volume flux out (their flux now, over the zones' water depth). A wave leaving
-/// carries u = eta sqrt(g / H), which this level matches, so it passes out. At a fixed level
-/// it reflected whole: the jet's start set the tank seiching through its ends (2 % of its
-/// volume in and out in a tank twice as long). With u_ext the ends drain what the nozzle
-/// brings from the jet's start, so the volume holds; with a slow mean of u_out in its place
-/// the level rode sqrt(H / g) u_out (3 % of H) high for as long as the mean took to follow.
-/// A nozzle off the tank's centre splits its outflow unevenly: the ends' levels then differ
-/// by sqrt(H / g) times the difference (1.4 mm for 1 cm/s).
-pub fn radiate(parts: &Particles, zones: &mut [Zone], imposed: &ImposedPressure, depth: f64, t: f64) {
-    let Some((g, _)) = imposed.hydrostatic else { return };
+/// Q_in the inflows' volume flux now, n the number of such zones, H the water depth, V - V0
+/// the fluid's volume over the start's (`excess`, m^2) and T_V = [`VOLUME_RELAXATION`]. The
+/// ends then pass what the nozzle brings and drain any surplus, as a flume's outlet weirs do.
+///
+/// At the imposed level alone (radiating long waves, Flather's eta = sqrt(H / g) (u_out -
+/// u_ext)), tank-bottom-jet held its volume for 20 transit times H / U0, until the jet's
+/// recirculation reached the ends: from then on they exchanged fluid in two layers, out along
+/// the surface and back along the bed, drawn in by the recirculation's suction, and the
+/// level could not set the net. The tank's fluid went from 0.985 to 1.044 of its start over
+/// 50 transit times (1.022 with a proportional-integral trim of the level). With the
+/// discharge held it stays within 0.9974-1.0009 (`tests/stability.rs`).
+pub fn hold_discharge(
+    parts: &mut Particles,
+    zones: &[Zone],
+    imposed: &ImposedPressure,
+    depth: f64,
+    t: f64,
+    excess: f64,
+) {
+    if imposed.hydrostatic.is_none() {
+        return;
+    }
     let open = zones.iter().filter(|z| z.kind == ZoneKind::Pressure).count();
     if open == 0 {
         return;
@@ -477,18 +479,21 @@ pub fn radiate(parts: &Particles, zones: &mut [Zone], imposed: &ImposedPressure,
         .filter(|z| z.kind == ZoneKind::Inflow)
         .map(|z| z.mean_speed(t) * (z.span[1] - z.span[0]))
         .sum();
-    let u_ext = q_in / (open as f64 * depth);
-    let k = (depth / g).sqrt();
-    for z in zones.iter_mut().filter(|z| z.kind == ZoneKind::Pressure) {
-        let (mut sum, mut n) = (0.0, 0usize);
-        for i in 0..parts.len() {
-            if parts.kind[i] == Kind::Outflow && z.holds(parts.x[i], parts.y[i]) {
-                sum -= parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
-                n += 1;
-            }
+    let u_b = (q_in + excess / VOLUME_RELAXATION) / (open as f64 * depth);
+    for z in zones.iter().filter(|z| z.kind == ZoneKind::Pressure) {
+        let members: Vec<usize> = (0..parts.len())
+            .filter(|&i| parts.kind[i] == Kind::Outflow && z.holds(parts.x[i], parts.y[i]))
+            .collect();
+        if members.is_empty() {
+            continue;
         }
-        if n > 0 {
-            z.surface = k * (sum / n as f64 - u_ext);
+        let u_out =
+            -members.iter().map(|&i| parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1]).sum::<f64>()
+                / members.len() as f64;
+        let d = u_b - u_out;
+        for i in members {
+            parts.u[i] -= d * z.normal[0];
+            parts.v[i] -= d * z.normal[1];
         }
     }
 }
@@ -634,8 +639,8 @@ pub fn exchange(
                 // The speed into the domain, for a pressure zone's entering pressure.
                 let u_in = zone.map_or(0.0, |z| parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1]);
                 let (p, rho) = match zone {
-                    Some(z) if z.kind == ZoneKind::Pressure => imposed.entering(y, z.surface, u_in),
-                    _ => imposed.under(y, zone.map_or(0.0, |z| z.surface)),
+                    Some(z) if z.kind == ZoneKind::Pressure => imposed.entering(y, u_in),
+                    _ => imposed.at(y),
                 };
                 parts.p[i] = p;
                 parts.rho[i] = rho;
@@ -652,7 +657,7 @@ pub fn exchange(
                         // a stack crossing in as fluid blew the fluid apart (free-jet, t = 9.6 s).
                         if z.kind == ZoneKind::Pressure && strip.free(bx, by, 0.5 * dx) {
                             strip.insert(bx, by);
-                            let (p, rho) = imposed.entering(by, z.surface, u_in);
+                            let (p, rho) = imposed.entering(by, u_in);
                             born.push(ParticleInit {
                                 x: bx,
                                 y: by,
@@ -680,12 +685,12 @@ pub fn exchange(
                         continue;
                     }
                     ex.mass_out += parts.mass[i];
-                    if let Some(z) = zones
+                    if zones
                         .iter()
-                        .find(|z| z.kind != ZoneKind::Inflow && z.edge == side.edge && z.covers(tau))
+                        .any(|z| z.kind != ZoneKind::Inflow && z.edge == side.edge && z.covers(tau))
                     {
                         parts.kind[i] = Kind::Outflow;
-                        let (p, rho) = imposed.under(y, z.surface);
+                        let (p, rho) = imposed.at(y);
                         parts.p[i] = p;
                         parts.rho[i] = rho;
                     } else {
@@ -807,36 +812,41 @@ mod tests {
         assert!((p.p[0] + 5.0).abs() < 1e-9, "entering: {}", p.p[0]);
         assert!((p.rho[0] - density(-5.0, 1000.0, 10.0)).abs() < 1e-12);
         assert_eq!(p.p[1], 0.0, "leaving");
-        assert_eq!(imposed.entering(0.0, 0.0, -0.3), imposed.at(0.0));
+        assert_eq!(imposed.entering(0.0, -0.3), imposed.at(0.0));
     }
 
-    /// The tank's right pressure strip flowing out at the nozzle's share plus 1 cm/s raises its
-    /// level by sqrt(H / g) x 1 cm/s; at exactly the share it stays level; without a free
-    /// surface nothing moves.
+    /// The tank's right pressure strip, flowing out at the nozzle's share plus 1 cm/s with a
+    /// profile (faster on top), is brought to the share and keeps its profile; a volume excess
+    /// adds excess / (n H T_V); without a free surface nothing changes.
     #[test]
-    fn pressure_zone_level_radiates_the_excess_outflow() {
+    fn pressure_zone_passes_the_nozzles_flux() {
         let sc = scene::load("tank-bottom-jet", &[]).unwrap().scene;
-        let mut z = zones(&sc, 0.02);
-        let (h, g) = (0.2, 9.81);
-        let imposed = ImposedPressure { rho0: 1000.0, c0: 14.0, hydrostatic: Some((g, h)) };
+        let z = zones(&sc, 0.02);
+        let h = 0.2;
+        let imposed = ImposedPressure { rho0: 1000.0, c0: 14.0, hydrostatic: Some((9.81, h)) };
         let u_ext = 1.0 * 0.02 / (2.0 * h); // U0 b over the two ends' depth
         let strip = |u: f64| {
             let mut p = Particles::default();
             for k in 0..10 {
                 let mut q =
                     ParticleInit::at_rest(0.505, 0.01 + 0.02 * k as f64, 0.0, 1000.0, 0.005, Kind::Outflow);
-                q.u = u;
+                q.u = u + 0.01 * (k as f64 - 4.5); // outward on the right
                 p.push(q);
             }
             p
         };
-        let right = z.iter().position(|z| z.kind == ZoneKind::Pressure && z.edge == Edge::Right).unwrap();
-        radiate(&strip(u_ext + 0.01), &mut z, &imposed, h, 10.0);
-        assert!((z[right].surface - (h / g).sqrt() * 0.01).abs() < 1e-12, "{}", z[right].surface);
-        radiate(&strip(u_ext), &mut z, &imposed, h, 10.0);
-        assert!(z[right].surface.abs() < 1e-12);
+        let mean = |p: &Particles| p.u.iter().sum::<f64>() / p.len() as f64;
+        let mut p = strip(u_ext + 0.01);
+        hold_discharge(&mut p, &z, &imposed, h, 10.0, 0.0);
+        assert!((mean(&p) - u_ext).abs() < 1e-12, "{}", mean(&p));
+        assert!((p.u[9] - p.u[0] - 0.09).abs() < 1e-12, "the profile is kept");
+        let mut p = strip(u_ext);
+        hold_discharge(&mut p, &z, &imposed, h, 10.0, 0.004);
+        let want = u_ext + 0.004 / (VOLUME_RELAXATION * 2.0 * h);
+        assert!((mean(&p) - want).abs() < 1e-12, "{} against {want}", mean(&p));
         let still = ImposedPressure { hydrostatic: None, ..imposed };
-        radiate(&strip(u_ext + 0.01), &mut z, &still, h, 10.0);
-        assert!(z[right].surface.abs() < 1e-12);
+        let mut p = strip(u_ext + 0.01);
+        hold_discharge(&mut p, &z, &still, h, 10.0, 0.0);
+        assert!((mean(&p) - u_ext - 0.01).abs() < 1e-12);
     }
 }

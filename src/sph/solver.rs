@@ -550,7 +550,16 @@ impl Solver {
                 m.c0,
             );
             let depth = setup::depth(&self.scene);
-            open_boundary::radiate(&self.parts, &mut self.zones, &self.imposed, depth, self.t);
+            // The fluid's volume over the start's, each particle holding its lattice volume dx^2
+            // (by mass, the tank's heavier bed water coming in for lighter surface water going
+            // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
+            let excess = if self.imposed.hydrostatic.is_some() {
+                let n = self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count();
+                (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx
+            } else {
+                0.0
+            };
+            open_boundary::hold_discharge(&mut self.parts, &self.zones, &self.imposed, depth, self.t, excess);
             let ex = open_boundary::exchange(
                 &mut self.parts,
                 &self.zones,
