@@ -310,7 +310,11 @@ fn free_jet_keeps_its_momentum() {
 /// - The gain beyond 20 b: the box's far half sits about 0.15 Pa below its sides' ambient
 ///   (int p dy / rho0 = -0.44 U0^2 b across it at 30 b, h = 1.5 dx), draws 6-7 mm/s in through
 ///   the top and bottom over 5-20 b (the jet's entrainment needs 2-4) and pushes the surplus
-///   along beside the jet: y_half grows as x^0.80 (x^0.89 at 1.5 dx).
+///   along beside the jet: y_half grows as x^0.80 (x^0.89 at 1.5 dx). What holds it there: on
+///   the fluid row next to a pressure strip the background pressure's term 2 p_b sum_b grad W
+///   V_b / rho does not cancel, the strip's particles supplying 3-13 % less of it than the
+///   fluid's (at 30-45 b on top, t = 55-60 s: 154.7 against 141.6 mm/s^2, a net 13 mm/s^2
+///   outwards), and that balances the gauge pressure's 10 mm/s^2 inwards.
 ///
 /// Other settings, same window (`jetsph free-jet --no-window --set output.every=0.5 --set ...`):
 /// - p_b = 5 Pa (the scene's before): the box 0.1-0.2 Pa below ambient everywhere, the starting

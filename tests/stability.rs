@@ -284,12 +284,13 @@ fn shifting_leaves_buffers_alone() {
 
 /// Fifty transit times (10 s; 10-25 min): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS on the far level only, as measured (`jetsph tank-bottom-jet --no-window --t-end 10
-/// --set output.every=0.5 --out DIR`, 90,324 steps): stable to the end, mass booked exactly,
-/// and the fluid count within 0.9974-1.0009 of its start (mass 1.0000-1.0017), since the open
-/// ends hold their discharge at the nozzle's flux plus a drain of any excess volume over 2 s
-/// (`open_boundary::hold_discharge`). The level far from the jet stays within 0.984-1.007 H:
-/// 0.987 H at 0.5 s, as the nozzle's first water reaches the ends, and 0.982-0.986 H at
+/// FAILS on the far level only, as measured: stable to the end, mass booked exactly, and the
+/// fluid count within 0.42 % of its start at every 0.5 s (the far level's worst 0.985 H at
+/// 5.5 s; 872 s wall on two cores). A one-thread run of the same steps (`jetsph
+/// tank-bottom-jet --no-window --t-end 10 --set output.every=0.5 --out DIR`) gave a count of
+/// 0.9974-1.0009 (mass 1.0000-1.0017). The open ends hold their discharge at the nozzle's
+/// flux plus a drain of any excess volume over 2 s (`open_boundary::hold_discharge`). The
+/// level far from the jet, 0.984-1.007 H in that run, is 0.987 H at 0.5 s, as the nozzle's first water reaches the ends, and 0.984-0.986 H at
 /// 4.5-5.5 s, when the jet's recirculation reaches them, then 0.988-0.996 H. With the mass
 /// held, what the far region lacks stands over the jet: averaged over t = 7-10 s the surface
 /// is 17 mm above H within 5 cm of the axis (the impingement's stagnation head) and 1-2 mm

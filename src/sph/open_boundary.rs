@@ -458,7 +458,7 @@ pub const VOLUME_RELAXATION: f64 = 2.0;
 /// the surface and back along the bed, drawn in by the recirculation's suction, and the
 /// level could not set the net. The tank's fluid went from 0.985 to 1.044 of its start over
 /// 50 transit times (1.022 with a proportional-integral trim of the level). With the
-/// discharge held it stays within 0.9974-1.0009 (`tests/stability.rs`).
+/// discharge held it stays within 0.42 % (`tests/stability.rs`).
 pub fn hold_discharge(
     parts: &mut Particles,
     zones: &[Zone],
