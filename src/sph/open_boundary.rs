@@ -481,19 +481,21 @@ pub fn hold_discharge(
         .sum();
     let u_b = (q_in + excess / VOLUME_RELAXATION) / (open as f64 * depth);
     for z in zones.iter().filter(|z| z.kind == ZoneKind::Pressure) {
-        let members: Vec<usize> = (0..parts.len())
-            .filter(|&i| parts.kind[i] == Kind::Outflow && z.holds(parts.x[i], parts.y[i]))
-            .collect();
-        if members.is_empty() {
+        let member = |p: &Particles, i: usize| p.kind[i] == Kind::Outflow && z.holds(p.x[i], p.y[i]);
+        let (mut sum, mut n) = (0.0, 0usize);
+        for i in (0..parts.len()).filter(|&i| member(parts, i)) {
+            sum -= parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1];
+            n += 1;
+        }
+        if n == 0 {
             continue;
         }
-        let u_out =
-            -members.iter().map(|&i| parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1]).sum::<f64>()
-                / members.len() as f64;
-        let d = u_b - u_out;
-        for i in members {
-            parts.u[i] -= d * z.normal[0];
-            parts.v[i] -= d * z.normal[1];
+        let d = u_b - sum / n as f64;
+        for i in 0..parts.len() {
+            if member(parts, i) {
+                parts.u[i] -= d * z.normal[0];
+                parts.v[i] -= d * z.normal[1];
+            }
         }
     }
 }

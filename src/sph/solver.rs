@@ -537,7 +537,10 @@ impl Solver {
         self.t += dt;
         self.dt = dt;
         self.step += 1;
-        self.check()?;
+        // The fluid count, for the drain check and the tank's volume; only open sides change it.
+        let n_fluid = (!self.open_sides.is_empty())
+            .then(|| self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count());
+        self.check(n_fluid)?;
         if !self.zones.is_empty() || !self.open_sides.is_empty() {
             let m = &self.model;
             open_boundary::extrapolate_buffers(
@@ -553,12 +556,7 @@ impl Solver {
             // The fluid's volume over the start's, each particle holding its lattice volume dx^2
             // (by mass, the tank's heavier bed water coming in for lighter surface water going
             // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
-            let excess = if self.imposed.hydrostatic.is_some() {
-                let n = self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count();
-                (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx
-            } else {
-                0.0
-            };
+            let excess = n_fluid.map_or(0.0, |n| (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx);
             open_boundary::hold_discharge(&mut self.parts, &self.zones, &self.imposed, depth, self.t, excess);
             let ex = open_boundary::exchange(
                 &mut self.parts,
@@ -921,7 +919,8 @@ impl Solver {
     /// Stability checks on the fluid: finite values, density within bounds, inside the domain,
     /// and with open sides at least [`MIN_FLUID_SHARE`] of the starting fluid particles left.
     /// Reports the first offending particle (lowest id) so the message is reproducible.
-    fn check(&self) -> Result<(), Instability> {
+    /// `n_fluid`: the fluid particle count, given where the scene has open sides.
+    fn check(&self, n_fluid: Option<usize>) -> Result<(), Instability> {
         let p = &self.parts;
         let rho0 = self.model.rho0;
         let ((x0, x1), (y0, y1)) =
@@ -975,10 +974,9 @@ impl Solver {
         }
         // Particles leave through open sides one by one, each legitimately: only their count
         // shows a box emptying.
-        if self.open_sides.is_empty() || self.n_fluid0 == 0 {
+        let Some(n) = n_fluid.filter(|_| self.n_fluid0 > 0) else {
             return Ok(());
-        }
-        let n = p.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count();
+        };
         if (n as f64) < MIN_FLUID_SHARE * self.n_fluid0 as f64 {
             let what = format!(
                 "the fluid is draining out through the open sides: {n} fluid particles of the {} at the start \
