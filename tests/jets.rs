@@ -68,10 +68,12 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.000, 0.974, 1.008, 0.993, 1.063 at 1-5 b; mass flux 1.011 rho0 U0 b
-/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.001 of the window's
-/// start at its end (0.999 with the open ends at the imposed level, radiating long waves;
-/// 0.984 before they radiated). With the ends letting fluid in at their static pressure
+/// Measured: J / J0 = 0.994, 0.954, 1.010, 1.028, 1.096 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0005 of the window's
+/// start at its end (123 s on two cores). Before the background pressure's pull beside the
+/// strips was balanced (`open_boundary::balance_background`) J was 1.000, 0.974, 1.008, 0.993,
+/// 1.063; the count was 0.999 with the open ends at the imposed level, radiating long waves, and
+/// 0.984 before they radiated. With the ends letting fluid in at their static pressure
 /// (before their total pressure) J was 0.970, 0.959, 1.028, 0.996, 1.040.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
@@ -82,17 +84,25 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.084, 1.046; mass flux 1.000 rho0 U0 b; fluid count 1.000 (1.036,
-/// 1.015 and 0.997 with the open ends at the imposed level instead of holding their discharge).
-/// Further down J is not the jet's conserved quantity: it rose to 1.15, 1.30, 1.38 J0 at 3, 4,
-/// 5 b (measured before the ends let fluid in at their total pressure; 1.17 and 1.44 at 3 and
-/// 5 b with the open ends at a fixed level), while the
-/// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around it and the pressure inside it recovers from below hydrostatic on
-/// the way down (J plus the pressure-excess integral is the conserved flow force). Sampled as
-/// in `momentum_balance` (192 states in t = 0.8-1.4 s, pressure less the hydrostatic), the
-/// balance J + P + S over U0^2 b + P(0) is 1.071, 1.086, 1.087, 0.958, 0.698 at 1-5 b: it
-/// closes to 4 b, and at 5 b (4 b above the bed) the impingement's unsteady stagnation zone
-/// has begun. (tank-bottom-jet: 0.935, 1.004, 0.960, 0.913, 0.822.)
+/// Measured: J / J0 = 1.092, 1.085 (1.084, 1.046 before the background pressure's pull beside
+/// the strips was balanced); mass flux 1.000 rho0 U0 b; fluid count 1.0004 (1.036, 1.015 and
+/// 0.997 with the open ends at the imposed level instead of holding their discharge); 136 s on
+/// two cores.
+/// Further down J is not the jet's conserved quantity: it rises to 1.19, 1.31, 1.39 J0 at 3, 4,
+/// 5 b (192 states; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the
+/// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around
+/// it and the pressure inside it recovers from below hydrostatic on the way down (J plus the
+/// pressure-excess integral is the conserved flow force). Sampled as in `momentum_balance`
+/// (192 states in t = 0.8-1.4 s, pressure less the hydrostatic), dM/dt + J + P + S over
+/// U0^2 b + P(0) is 1.088, 1.101, 1.121, 1.171, 0.987 at 1-5 b, dM/dt +0.02 to +0.16 U0^2 b as
+/// the flow around the jet gathers speed (1.073, 1.067, 1.061, 1.071, 0.833 without it). It
+/// reads high because it counts no momentum drawn in through the exit's plane beside the
+/// wall-less nozzle, and at 5 b (4 b above the bed) the impingement's unsteady stagnation zone
+/// has begun. tank-bottom-jet, from a slot in the bed, where the balance is complete: 0.967,
+/// 0.976, 0.958, 0.916, 0.845 (dM/dt +0.003 to +0.035 U0^2 b), within 5 % to 3 b, below the
+/// surface's stagnation zone. (Before the background pressure's pull beside the strips was
+/// balanced, and without dM/dt: 1.071, 1.086, 1.087, 0.958, 0.698 and 0.935, 1.004, 0.960,
+/// 0.913, 0.822.)
 #[test]
 fn tank_top_jet_keeps_its_momentum() {
     let r = run("tank-top-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0]);
@@ -103,13 +113,14 @@ fn tank_top_jet_keeps_its_momentum() {
 
 /// The coflow jet: its excess momentum flux over 1-6 b, and its excess centreline velocity
 /// decaying monotonically towards the current over 2-30 b, t = 5-7 s (the jet's head leaves
-/// the 50 b channel at about 4.5 s). Measured: J / J0 = 0.918, 0.918, 1.001, 0.912 at 1, 2, 4,
-/// 6 b; excess velocity 0.94 (U0 - Ua) at 2 b falling to 0.38 at 30 b. Further down the excess
-/// flux falls (0.90, 0.88 at 8, 10 b, 0.64 at 30 b): the channel is confined (the jet's excess
-/// volume flux is a fifth of the current's), so as the jet entrains, the current around it slows
-/// and the pressure rises along it, which takes momentum from the jet (the Craya-Curtet
-/// effect); physics.md section 8 compares confined jets with free-jet laws in the near field
-/// only. (At 40 b the excess no longer falls to half its peak within the depth.)
+/// the 50 b channel at about 4.5 s). Measured: J / J0 = 0.918, 0.926, 0.999, 0.902 at 1, 2, 4,
+/// 6 b; excess velocity 0.94 (U0 - Ua) at 2 b falling to 0.37 at 30 b (135 s on two cores).
+/// Further down the excess flux falls (0.88, 0.85 at 8, 10 b, 0.64 at 30 b): the channel is
+/// confined (the jet's excess volume flux is a fifth of the current's), so as the jet entrains,
+/// the current around it slows and the pressure rises along it, which takes momentum from the
+/// jet (the Craya-Curtet effect); physics.md section 8 compares confined jets with free-jet
+/// laws in the near field only. (At 40 b the excess no longer falls to half its peak within
+/// the depth.)
 #[test]
 fn coflow_jet_keeps_its_momentum_and_decays() {
     let near = [1.0, 2.0, 4.0, 6.0];
@@ -192,13 +203,45 @@ fn pressure_and_sides(
     (p, side)
 }
 
+/// The momentum along the jet's axis, M = int u_s dA, of the fluid between the exit and each
+/// distance in `s`, within `reach` of the axis (V = dx^2 a particle).
+fn momentum_inside(
+    snap: &jetsph::sph::Snapshot,
+    exit: &jetsph::sph::JetExit,
+    dx: f64,
+    s: impl Iterator<Item = f64>,
+    reach: f64,
+) -> Vec<f64> {
+    let d = exit.direction;
+    s.map(|s| {
+        (0..snap.len())
+            .filter(|&i| snap.kind[i] == jetsph::sph::Kind::Fluid)
+            .filter_map(|i| {
+                let (rx, ry) = (snap.x[i] - exit.centre[0], snap.y[i] - exit.centre[1]);
+                let (si, ni) = (rx * d[0] + ry * d[1], -rx * d[1] + ry * d[0]);
+                (si > 0.0 && si < s && ni.abs() <= reach)
+                    .then(|| (snap.u[i] * d[0] + snap.v[i] * d[1]) * dx * dx)
+            })
+            .sum()
+    })
+    .collect()
+}
+
 /// The momentum balance of a jet's near field over `window`, sampled in `samples` states spread
 /// evenly over it (off the beat of the inlet's lattice rows), at `stations` (slot widths from
-/// the exit), 5 b each side of the axis: J(s) + P(s) + S(s) against U0^2 b + P(0) (see
-/// `free_jet_keeps_its_momentum`). Returns the balance's miss (J + P + S - U0^2 b - P(0)) /
-/// (U0^2 b) at each station, and the nozzle's mass flux over rho0 U0 b.
-fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f64]) -> (Vec<f64>, f64) {
-    let sc = scene::load(case, &[]).unwrap().scene;
+/// the exit), 5 b each side of the axis: dM/dt + J(s) + P(s) + S(s) against U0^2 b + P(0) (see
+/// `free_jet_keeps_its_momentum`), dM/dt the change over the window of the momentum inside.
+/// Returns the balance's miss (dM/dt + J + P + S - U0^2 b - P(0)) / (U0^2 b) at each station,
+/// and the nozzle's mass flux over rho0 U0 b.
+fn momentum_balance(
+    case: &str,
+    set: &[&str],
+    window: [f64; 2],
+    samples: usize,
+    stations: &[f64],
+) -> (Vec<f64>, f64) {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let sc = scene::load(case, &set).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
     // The hydrostatic profile the open ends impose (0 without a free surface).
@@ -211,6 +254,7 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
     let m0 = sim.mass_jet();
     let exit = sim.jet_exit().unwrap();
     let n = stations.len();
+    let inside_start = momentum_inside(&sim.snapshot(), &exit, dx, stations.iter().map(|sb| sb * b), reach);
     let (mut j, mut p, mut side) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut p_exit = 0.0;
     let every = (window[1] - window[0]) / samples as f64;
@@ -229,41 +273,54 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
         }
     }
     let mass_flux = (sim.mass_jet() - m0) / (sim.time() - window[0]) / (rho0 * u0 * b);
+    sim.run_to(window[1]).unwrap();
+    let inside_end = momentum_inside(&sim.snapshot(), &exit, dx, stations.iter().map(|sb| sb * b), reach);
+    let unsteady: Vec<f64> =
+        (0..n).map(|i| (inside_end[i] - inside_start[i]) / (window[1] - window[0])).collect();
     let inflow = j0 + p_exit;
     eprintln!("{case}: P(0) = {:.4} U0^2 b; nozzle mass flux {mass_flux:.4} rho0 U0 b", p_exit / j0);
     for (i, sb) in stations.iter().enumerate() {
         eprintln!(
-            "{case}: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4} (of U0^2 b); balance {:.4}",
+            "{case}: s = {sb:3.1} b: J {:.4}, P {:+.4}, S {:+.4}, dM/dt {:+.4} (of U0^2 b); balance {:.4}, steady {:.4}",
             j[i] / j0,
             p[i] / j0,
             side[i] / j0,
+            unsteady[i] / j0,
+            (j[i] + p[i] + side[i] + unsteady[i]) / inflow,
             (j[i] + p[i] + side[i]) / inflow
         );
     }
-    let miss = (0..n).map(|i| (j[i] + p[i] + side[i] - inflow) / j0).collect();
+    let miss = (0..n).map(|i| (j[i] + p[i] + side[i] + unsteady[i] - inflow) / j0).collect();
     (miss, mass_flux)
 }
 
-/// The free jet's near field, 2-8 b, t = 24-28 s (the starting jet's head, and the slug of
-/// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s, and the entrainment flow around the
-/// near field settles by about 20 s), in the scene's own box: its momentum balance closes.
-/// For the control volume from the nozzle plate to the station s, 5 b each side of the axis,
+/// The free jet's near field, 2-8 b, t = 12-16 s (the starting jet's head, and the slug of
+/// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s), in the scene's own box: its momentum
+/// balance closes. For the control volume from the nozzle plate to the station s, 5 b each side
+/// of the axis,
 /// ```text
-/// J(s) + P(s) + S(s) = U0^2 b + P(0)
+/// dM/dt + J(s) + P(s) + S(s) = U0^2 b + P(0)
 /// ```
-/// with J = int u^2 dn the jet's momentum flux at s, P = int p / rho0 dn the pressure's force
-/// on a face (P(0) on the plate and the slot, from the first two rows), S the x-momentum
+/// with M = int u dA the x-momentum inside the volume (dM/dt from its change between the
+/// window's ends), J = int u^2 dn the jet's momentum flux at s, P = int p / rho0 dn the pressure's
+/// force on a face (P(0) on the plate and the slot, from the first two rows), S the x-momentum
 /// carried out through the volume's sides (viscous stresses are below 1 % of U0^2 b): the
 /// nozzle delivers U0^2 b and the scheme saps none of it, within 10 % of U0^2 b. The pressures
 /// are averaged over 400 states 0.01 s apart, off the beat of the inlet's lattice rows (which
 /// cross it every dx / U0 = 0.05 s and pulse the exit's pressure by +-2 Pa) and over several
 /// periods of the box's 1-2 Hz acoustic modes (over t = 14-16 s in 147 states the balance read
 /// 1.05-1.07, or 1.08-1.12 with the states shifted by a fraction of their spacing).
-/// Measured: P(0) = -0.156 U0^2 b; J = 0.898, 0.901, 0.884, 0.864, 0.858 U0^2 b and the balance
-/// (J + P + S) / (U0^2 b + P(0)) = 1.022, 1.035, 1.024, 1.037, 1.029 at 2, 3, 4, 6, 8 b; mass
-/// flux 1.003 rho0 U0 b (395 s on one core). Over t = 14-18 s, this test's window before the
-/// background pressure's pull beside the strips was balanced, the near field is still
-/// filling: J 0.79-0.81 and the balance 0.88-0.91 (0.99-1.00 before).
+/// Measured: P(0) = -0.169 U0^2 b; J = 0.786, 0.796, 0.800, 0.782, 0.721 U0^2 b, dM/dt =
+/// +0.009, +0.019, +0.021, +0.039, +0.063 U0^2 b (the near field still filling) and the balance
+/// over U0^2 b + P(0) = 0.918, 0.931, 0.921, 0.919, 0.929 at 2, 3, 4, 6, 8 b (0.907-0.853
+/// without dM/dt); mass flux 1.003 rho0 U0 b (393 s on two cores). Over t = 10-14 s it is
+/// 0.927-0.950, dM/dt down to -0.073 U0^2 b at 8 b as the slug leaves. Later, in the settled
+/// flow, t = 24-28 s (twice the run, 503 s), the steady balance is 1.022, 1.035, 1.024,
+/// 1.037, 1.029 with J = 0.898, 0.901, 0.884, 0.864, 0.858 U0^2 b and P(0) = -0.156 U0^2 b:
+/// the balance reads some 3 % high settled and 7 % low filling, an error of the particle sums
+/// of the same sign at every station, within the 10 % asked. A box 20 b x +-6 b (a fifth of
+/// the particles) is no cheaper way to it: its pressure swings from window to window, the
+/// balance 0.92-0.99 at t = 12-16 s and 1.01-1.10 at 16-20 s.
 ///
 /// J itself is not held within 10 % of U0^2 b (the issue's target, open): the jet entrains fluid
 /// along the plate, whose pressure falls below ambient, and the plate takes a part of the flux
@@ -272,7 +329,7 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
 /// below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let (miss, mass_flux) = momentum_balance("free-jet", [24.0, 28.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
+    let (miss, mass_flux) = momentum_balance("free-jet", &[], [12.0, 16.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
     for m in miss {
         assert!(m.abs() < 0.1, "momentum balance misses by {m} U0^2 b");
     }
