@@ -233,15 +233,8 @@ fn momentum_inside(
 /// `free_jet_keeps_its_momentum`), dM/dt the change over the window of the momentum inside.
 /// Returns the balance's miss (dM/dt + J + P + S - U0^2 b - P(0)) / (U0^2 b) at each station,
 /// and the nozzle's mass flux over rho0 U0 b.
-fn momentum_balance(
-    case: &str,
-    set: &[&str],
-    window: [f64; 2],
-    samples: usize,
-    stations: &[f64],
-) -> (Vec<f64>, f64) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let sc = scene::load(case, &set).unwrap().scene;
+fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f64]) -> (Vec<f64>, f64) {
+    let sc = scene::load(case, &[]).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
     // The hydrostatic profile the open ends impose (0 without a free surface).
@@ -317,8 +310,9 @@ fn momentum_balance(
 /// 0.927-0.950, dM/dt down to -0.073 U0^2 b at 8 b as the slug leaves. Later, in the settled
 /// flow, t = 24-28 s (twice the run, 503 s), the steady balance is 1.022, 1.035, 1.024,
 /// 1.037, 1.029 with J = 0.898, 0.901, 0.884, 0.864, 0.858 U0^2 b and P(0) = -0.156 U0^2 b:
-/// the balance reads some 3 % high settled and 7 % low filling, an error of the particle sums
-/// of the same sign at every station, within the 10 % asked. A box 20 b x +-6 b (a fifth of
+/// the balance reads some 3 % high settled and 7 % low filling, with the same sign at every
+/// station (not traced further; the particle sums of the pressure are the likeliest cause),
+/// within the 10 % asked. A box 20 b x +-6 b (a fifth of
 /// the particles) is no cheaper way to it: its pressure swings from window to window, the
 /// balance 0.92-0.99 at t = 12-16 s and 1.01-1.10 at 16-20 s.
 ///
@@ -329,7 +323,7 @@ fn momentum_balance(
 /// below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let (miss, mass_flux) = momentum_balance("free-jet", &[], [12.0, 16.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
+    let (miss, mass_flux) = momentum_balance("free-jet", [12.0, 16.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
     for m in miss {
         assert!(m.abs() < 0.1, "momentum balance misses by {m} U0^2 b");
     }
