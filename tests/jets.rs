@@ -398,7 +398,15 @@ fn free_jet_keeps_its_momentum() {
 ///   (3-10 % of u_m), a pedestal under the profile that widens its half-width by up to 7 %.
 ///   (At t = 40-60 s the starting jet's wake still lifts K there to 1.07 U0^2 b at 40 b.) So
 ///   the exponents' target needs sides that carry the unbounded fluid's entrainment flow, not
-///   only its pressure.
+///   only its pressure. Nor does a longer run settle them. A 150 s run (`--set time.t_end=150
+///   --set output.every=0.5`, 31 minutes on two cores) stopped at 121.5 s (a particle crossed
+///   the nozzle plate at its corner with the top side: see the scene file). Its windows, with
+///   JETSPH_FREE_JET_RUN, over 10-40 b: t = 80-100 s, x0 = -0.83 b, exponents -0.372 and 0.806;
+///   t = 100-120 s, x0 = -1.37 b, -0.376 and 0.826. The jet's K is 0.81 and 0.83 U0^2 b there,
+///   rising from 0.77 at 10-16 b to 0.85-0.87 at 26-32 b. The fluid the box draws in flows
+///   there beside the jet, and that flow counts in K's particle sum. The amplitudes for that K
+///   are 0.963 and 1.078, then 0.966 and 1.072 (nu_eff 1.12 and 1.11 nu). The growth exponent
+///   stays at 0.73-0.83 in every window from 40 s to 120 s.
 ///
 /// Before the background pressure's pull beside the strips was balanced
 /// (`open_boundary::balance_background`), the box's far half sat about 0.15 Pa below its sides'

@@ -305,6 +305,14 @@ fn shifting_leaves_buffers_alone() {
 /// and the level could not set the net. A proportional-integral trim of the level on the
 /// volume held the count to 0.996-1.022 (G = 2, T = 2 s); at G = 4, T = 1 s a particle left
 /// through the bed.
+/// Also tried and not kept: the ends driving the level beside them to H, as a weir does. The
+/// drain was the excess of the mean level within 0.2 m of each end, times the surface's
+/// length, instead of the volume's excess. In a one-thread run to 10 s the count fell from
+/// 1.0035 at 2 s to 0.992 at 8 s (0.9920-1.0048 overall). The ends' own level was 0.986-1.008 H
+/// every 0.5 s, and the far level 0.986-0.992 H over 4-10 s. The far window lies inside the
+/// jet's circulation. Over 3.5-5.5 s the surface in 5 cm bins stood still, 3-5 % of H low at
+/// 0.25-0.30 m and 6-7 % low at 0.10-0.15 m, under the surface currents, while 0.30-0.50 m
+/// sat at 0.98-1.01 H.
 #[test]
 #[ignore = "50 transit times take 15-30 minutes"]
 fn tank_bottom_jet_fifty_transit_times() {
