@@ -20,7 +20,8 @@ fn run(case: &str, set: &[&str]) -> (scene::Scene, RunReport) {
 }
 
 /// A still tank 0.5 m deep after 2 s: pressure RMS error 0.44 % of rho0 g H and largest
-/// speed 0.40 % of sqrt(g H) when set (h/dx = 1.5, dx = H / 25); bound 1 % each (issue 2).
+/// speed 0.37 % of sqrt(g H) (0.40 % before the volume relaxation; h/dx = 1.5, dx = H / 25);
+/// bound 1 % each (issue 2).
 /// Every fluid particle stays in the tank (the solver stops a run on any that leaves).
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth() {
@@ -80,9 +81,9 @@ fn taylor_green_rate_error(set: &[&str]) -> f64 {
 }
 
 /// Taylor-Green vortex at Re = 100, the scene's 50 x 50 particles at h/dx = 1.5, t in
-/// [0, 0.5]: the fitted decay rate of the kinetic energy was 0.68 % below 16 pi^2 / Re when
-/// set (0.6-0.9 % over CFL 0.125-1 and shifting strengths 6-24: the weak compressibility's
-/// floor); bound 1 % (issue 2 asked for 2 %). With the viscous sum's former regularisation
+/// [0, 0.5]: the fitted decay rate of the kinetic energy is 0.71 % below 16 pi^2 / Re (0.68 %
+/// before the volume relaxation; 0.6-0.9 % over CFL 0.125-1 and shifting strengths 6-24: the
+/// weak compressibility's floor); bound 1 % (issue 2 asked for 2 %). With the viscous sum's former regularisation
 /// |r|^2 + 0.01 h^2 the rate was 2 % slow; with Sun et al.'s shifting strength (K = 1),
 /// 3.7 % fast. Without particle shifting the lattice degrades (the rate 2.6 times exact).
 #[test]

@@ -283,6 +283,18 @@ pub struct Physics {
     /// The Mach factor of the sound speed rule c0 = factor * max(u_ref, sqrt(g H)).
     #[serde(default = "default_mach_factor")]
     pub mach_factor: f64,
+    /// Volume relaxation: the time tau, in acoustic times h / c0, over which each particle's
+    /// density is drawn towards the one its neighbours' spacing implies (0 turns it off; see
+    /// `sph::equations::volume_error`). The continuity equation alone lets the two drift apart
+    /// over long runs: particles crowd while their density, and so their pressure, stays put.
+    /// In tank-bottom-jet without it, by t = 10 s the fluid within 2 cm of the bed stood 4 %
+    /// denser in number than its density said and the bulk 1.2 %, and the surface had sunk to
+    /// 0.979 H with the particle count at 0.997 of its start; in the free jet, particles
+    /// crowded 3-5 % in beside the nozzle plate by 100-120 s until one crossed it. The default, 2000 h / c0
+    /// (0.95 s in the tank, 13 s in the free jet), is long against the acoustic noise it must
+    /// not feed and short against that drift.
+    #[serde(default = "default_volume_relaxation")]
+    pub volume_relaxation: f64,
 }
 
 impl Default for Physics {
@@ -297,6 +309,7 @@ impl Default for Physics {
             background_pressure: 0.0,
             u_ref: 0.0,
             mach_factor: default_mach_factor(),
+            volume_relaxation: default_volume_relaxation(),
         }
     }
 }
@@ -422,6 +435,10 @@ fn default_delta() -> f64 {
 fn default_true() -> bool {
     true
 }
+fn default_volume_relaxation() -> f64 {
+    2000.0
+}
+
 fn default_one() -> f64 {
     1.0
 }

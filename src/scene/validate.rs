@@ -122,6 +122,13 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if !(k.is_finite() && k > 0.0 && k <= 100.0) {
         bad("physics.shifting_strength", format!("must be > 0 and <= 100 (got {k})"))?;
     }
+    let tau = scene.physics.volume_relaxation;
+    if !(tau.is_finite() && (tau == 0.0 || tau >= 10.0)) {
+        bad(
+            "physics.volume_relaxation",
+            format!("must be 0 (off) or at least 10 acoustic times h / c0 (got {tau})"),
+        )?;
+    }
     let pb = scene.physics.background_pressure;
     if !(pb.is_finite() && pb >= 0.0) {
         bad("physics.background_pressure", format!("must be >= 0 Pa (got {pb})"))?;

@@ -77,6 +77,10 @@ pub struct Model {
     pub walls: [f64; 4],
     /// Background pressure p_b added to every gauge pressure in the momentum equation.
     pub p_background: f64,
+    /// 1 / tau of the volume relaxation (1/s; 0: off), see [`volume_error`].
+    pub volume_rate: f64,
+    /// The Shepard sum of a full lattice support, [`Kernel::lattice_shepard`].
+    pub lattice_shepard: f64,
 }
 
 impl Model {
@@ -158,10 +162,34 @@ pub fn min_eigenvalue(m: [f64; 3]) -> f64 {
 /// (Marrone et al. 2010 use 0.75 for a surface's vicinity).
 pub const INTERIOR_EIGENVALUE: f64 = 0.75;
 
-/// Pass 1: fills `aux` for every particle: fluid -> [d rho/dx, d rho/dy, lambda_min(M), 0]
+/// Smallest eigenvalue of the renormalisation matrix above which a particle's support counts
+/// as full for the volume relaxation (0.979 on a lattice at h/dx = 1.33; a particle one dx
+/// below a free surface sees 0.6-0.7).
+pub const FULL_SUPPORT_EIGENVALUE: f64 = 0.9;
+
+/// The volume error e_a of particle a from its Shepard sum over a full lattice's,
+/// `gamma = (V_a W(0) + sum_b V_b W_ab) / S_lattice` (V = m / rho, walls included):
+/// ```text
+/// e_a = gamma - 1        where lambda_min(M_a) >= FULL_SUPPORT_EIGENVALUE,
+/// e_a = max(gamma - 1, 0) elsewhere,
+/// ```
+/// zero while the particles' spacing and their densities agree, positive where they crowd
+/// closer than their densities say. A truncated support (a free surface) reads as a deficit
+/// that is none, so there only crowding counts. The volume relaxation adds rho_a <e>_a / tau to
+/// Drho_a/Dt, which draws the density, and so the pressure, towards the spacing over tau.
+/// <e>_a, e's Shepard average over the fluid around a, keeps the drift (a smooth field) and
+/// damps the particle-scale noise of a disordered arrangement (1-3 % rms in tank-bottom-jet at
+/// t = 5-10 s), so that it does not feed the pressure noise.
+#[inline(always)]
+pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
+    let e = gamma - 1.0;
+    if lambda_min >= FULL_SUPPORT_EIGENVALUE { e } else { e.max(0.0) }
+}
+
+/// Pass 1: fills `aux` for every particle: fluid -> [d rho/dx, d rho/dy, lambda_min(M), e]
 /// (the density gradient renormalised where the scheme needs it, zero otherwise; lambda_min
-/// tells free-surface particles from interior ones); wall -> [p, rho, u, v] extrapolated from
-/// the fluid.
+/// tells free-surface particles from interior ones; e the [`volume_error`]); wall -> [p, rho,
+/// u, v] extrapolated from the fluid.
 #[inline(always)]
 fn gradients_and_walls_impl(
     m: &Model,
@@ -181,10 +209,13 @@ fn gradients_and_walls_impl(
                 let rho_a = parts.rho[a];
                 let mut mm = [0.0; 3];
                 let mut s = [0.0; 2];
+                let mut shepard = m.kernel.w(0.0) * vol[a];
                 // Walls count: their extrapolated densities continue the fluid's hydrostatic
                 // gradient, so the renormalised gradient stays exact next to a wall.
                 grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
-                    let f = m.kernel.grad_factor(r2.sqrt()) * vol[b];
+                    let (w, f) = m.kernel.w_and_grad(r2.sqrt());
+                    shepard += w * vol[b];
+                    let f = f * vol[b];
                     // r_ba (x) r_ab F V_b = -r_ab (x) r_ab F V_b
                     mm[0] -= rx * rx * f;
                     mm[1] -= rx * ry * f;
@@ -194,7 +225,8 @@ fn gradients_and_walls_impl(
                     s[1] += d * ry;
                 });
                 let g = if m.diffusion == DensityDiffusion::Antuono { renormalise(mm, s) } else { [0.0; 2] };
-                [g[0], g[1], min_eigenvalue(mm), 0.0]
+                let lambda = min_eigenvalue(mm);
+                [g[0], g[1], lambda, volume_error(shepard / m.lattice_shepard, lambda)]
             }
         };
     });
@@ -234,13 +266,20 @@ fn rates_impl(
         let mut diff = 0.0; // sum_b psi_ab (r_ba . grad_a W) / r^2 V_b = -sum psi F V_b
         let mut fp = [0.0; 2]; // sum_b P_ab grad_a W V_b
         let mut fv = [0.0; 2]; // sum_b pi_ab grad_a W V_b
+        // The volume error's Shepard average over the fluid, sum_b e_b W_ab V_b / sum_b W_ab V_b.
+        let w0 = m.kernel.w(0.0) * vol[a];
+        let (mut e_sum, mut w_sum) = (aux[a][3] * w0, w0);
         grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
             let kb = parts.kind[b];
-            let f = m.kernel.grad_factor(r2.sqrt());
+            let (w, f) = m.kernel.w_and_grad(r2.sqrt());
             let vol = vol[b];
             let fvol = f * vol;
             let (ub, vb) = (parts.u[b], parts.v[b]);
             let fluid_b = is_fluid_like(kb);
+            if fluid_b {
+                e_sum += aux[b][3] * w * vol;
+                w_sum += w * vol;
+            }
             // Continuity: walls are static, so their velocity there is zero.
             let (cu, cv) = if fluid_b { (ub - ua, vb - va) } else { (-ua, -va) };
             div += (cu * rx + cv * ry) * fvol;
@@ -300,7 +339,7 @@ fn rates_impl(
         *out = [
             -fp[0] * inv_rho + visc * fv[0] + m.gravity[0],
             -fp[1] * inv_rho + visc * fv[1] + m.gravity[1],
-            -rho_a * div + m.diffusion_coef * diff,
+            -rho_a * div + m.diffusion_coef * diff + m.volume_rate * rho_a * e_sum / w_sum,
         ];
     });
 }
@@ -436,6 +475,73 @@ mod tests {
         assert!((m[0] * g[0] + m[1] * g[1] - 1.0).abs() < 1e-12);
         assert!((m[1] * g[0] + m[2] * g[1] - 2.0).abs() < 1e-12);
         assert_eq!(renormalise([0.1, 0.0, 0.1], [1.0, 2.0]), [1.0, 2.0]);
+    }
+
+    /// The volume error counts a deficit only where the support is full.
+    #[test]
+    fn volume_error_trusts_a_deficit_only_in_a_full_support() {
+        assert!((volume_error(1.03, 0.98) - 0.03).abs() < 1e-12);
+        assert!((volume_error(0.97, 0.98) + 0.03).abs() < 1e-12);
+        assert_eq!(volume_error(0.9, 0.6), 0.0);
+        assert!((volume_error(1.02, 0.6) - 0.02).abs() < 1e-12);
+    }
+
+    /// A lattice of particles 2 % closer than their lattice volume dx^2 says (their densities
+    /// still rho0): pass 1 reads the crowding as e = gamma - 1 (4.0 %: 1 / 0.98^2 - 1 = 4.1 %,
+    /// less the kernel's lattice error), and pass 2 adds the relaxation rho0 <e> / tau to
+    /// Drho/Dt at the lattice's centre (<e> = e there), where continuity and diffusion add
+    /// nothing (the fluid is still and uniform).
+    #[test]
+    fn crowded_lattice_gains_density_at_its_volume_error() {
+        use super::super::neighbours::Axis;
+        use super::super::particles::{ParticleInit, PermuteScratch};
+        let (dx, rho0, c0, hdx, n) = (1.0, 1000.0, 10.0, 1.33, 15);
+        let spacing = 0.98 * dx;
+        let mut parts = Particles::default();
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = (i as f64 * spacing, j as f64 * spacing);
+                parts.push(ParticleInit::at_rest(x, y, 0.0, rho0, dx, Kind::Fluid));
+            }
+        }
+        let kernel = Kernel::new(hdx * dx);
+        let tau = 0.5;
+        let m = Model {
+            kernel,
+            rho0,
+            c0,
+            viscosity: Viscosity::Laminar { nu: 1e-3 },
+            diffusion_coef: 0.1 * hdx * dx * c0,
+            diffusion: DensityDiffusion::Antuono,
+            tensile_switch: true,
+            gravity: [0.0; 2],
+            walls: [f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY],
+            p_background: 0.0,
+            volume_rate: 1.0 / tau,
+            lattice_shepard: kernel.lattice_shepard(dx),
+        };
+        let axis = || Axis::new(-1.0, n as f64 * spacing + 1.0, kernel.support(), false);
+        let mut grid = CellGrid::new(axis(), axis());
+        grid.set_range(kernel.support());
+        let order = grid.sort(&parts.x, &parts.y).to_vec();
+        parts.permute(&order, &mut PermuteScratch::default());
+        grid.build_lists(&parts.x, &parts.y);
+        let (mut vol, mut aux, mut out) = (Vec::new(), Vec::new(), Vec::new());
+        volumes(&m, &parts, &mut vol);
+        gradients_and_walls(&m, &parts, &vol, &grid, &mut aux);
+        rates(&m, &parts, &vol, &grid, &aux, &mut out);
+        let mid = 0.5 * (n - 1) as f64 * spacing;
+        let c = (0..parts.len())
+            .find(|&i| (parts.x[i] - mid).abs() < 1e-9 && (parts.y[i] - mid).abs() < 1e-9)
+            .unwrap();
+        let expect =
+            kernel.lattice_shepard(spacing) / (spacing * spacing) * dx * dx / m.lattice_shepard - 1.0;
+        assert!((aux[c][3] - expect).abs() < 1e-12, "e = {} (expected {expect})", aux[c][3]);
+        assert!((expect - 0.040).abs() < 0.001, "{expect}");
+        assert!((out[c][2] - rho0 * expect / tau).abs() < 1e-9 * rho0, "Drho/Dt {}", out[c][2]);
+        // A corner particle's support is truncated: no deficit is read into it.
+        let corner = (0..parts.len()).find(|&i| parts.x[i] == 0.0 && parts.y[i] == 0.0).unwrap();
+        assert_eq!(aux[corner][3], 0.0);
     }
 
     #[test]

@@ -71,6 +71,20 @@ impl Kernel {
         let t3 = t * t * t;
         (self.norm * t3 * t * (2.0 * q + 1.0), self.grad_norm * t3)
     }
+
+    /// The Shepard sum dx^2 sum_b W(|r_ab|) over a square lattice of spacing `dx`, the point
+    /// itself included: the value a particle with a full, undisturbed support sees (1.009 at
+    /// h/dx = 1.33, where the continuum gives 1).
+    pub fn lattice_shepard(&self, dx: f64) -> f64 {
+        let n = (self.support() / dx).ceil() as i64;
+        let mut s = 0.0;
+        for i in -n..=n {
+            for j in -n..=n {
+                s += self.w(dx * ((i * i + j * j) as f64).sqrt());
+            }
+        }
+        s * dx * dx
+    }
 }
 
 #[cfg(test)]
@@ -123,6 +137,10 @@ mod tests {
                 }
             }
             assert!((s - 1.0).abs() < 0.01, "h/dx {hdx}: {s}");
+            assert!((k.lattice_shepard(1.0) - s).abs() < 1e-12);
         }
+        // Scale-free: the same at any dx for the same h/dx.
+        let (a, b) = (Kernel::new(1.33).lattice_shepard(1.0), Kernel::new(0.00665).lattice_shepard(0.005));
+        assert!((a - b).abs() < 1e-12 && (a - 1.00896).abs() < 1e-4, "{a} {b}");
     }
 }

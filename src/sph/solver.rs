@@ -226,6 +226,11 @@ impl Solver {
                 ]
             },
             p_background: scene.physics.background_pressure * pb_scale,
+            volume_rate: match scene.physics.volume_relaxation {
+                0.0 => 0.0,
+                tau => c0 / (tau * h),
+            },
+            lattice_shepard: Kernel::new(h).lattice_shepard(res.dx),
         }
     }
 
