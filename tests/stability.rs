@@ -212,11 +212,11 @@ fn open_channel_three_flow_through_times() {
 }
 
 /// Fifty flow-through times (about 200 s of one core): run with
-/// `cargo test --release --test stability -- --ignored`. Measured: mass and mean depth 0.67 %
-/// above the start (0.50 % after 3 and 10 flow-through times: it fills a little, then holds),
-/// flow in and out matched over the last flow-through time to 0.00 %, surface levels at the
-/// end 1.001-1.017 H (the 1.7 % in the two slabs behind the inlet, as after 10); 211 s wall
-/// on two busy cores.
+/// `cargo test --release --test stability -- --ignored`. Measured: mass and mean depth 0.50 %
+/// above the start (it fills a little in its first second, then holds), flow in and out
+/// matched over the last flow-through time to 0.00 %, surface levels at the end 1.001-1.017 H
+/// (the 1.7 % in the two slabs behind the inlet); 200 s wall on one thread. Before the volume
+/// relaxation: 0.67 % (0.50 % after 3 and 10 flow-through times), the same levels.
 #[test]
 #[ignore = "50 flow-through times take minutes"]
 fn open_channel_fifty_flow_through_times() {
@@ -232,41 +232,63 @@ fn mean_level(s: &jetsph::sph::Snapshot, dx: f64, lo: f64, hi: f64) -> f64 {
     n as f64 * dx * dx / (2.0 * (hi - lo))
 }
 
+/// Mean height of the free surface over `[x0, x1)`: the top fluid particle's height plus dx / 2
+/// in each column 2 dx wide, averaged. Unlike a particle count this sees the space the
+/// particles take up, so it sinks if they crowd closer than their densities say.
+fn surface_height(s: &jetsph::sph::Snapshot, dx: f64, x0: f64, x1: f64) -> f64 {
+    let n = ((x1 - x0) / (2.0 * dx)).round() as usize;
+    let w = (x1 - x0) / n as f64;
+    let sum: f64 = (0..n)
+        .map(|k| jetsph::diagnostics::surface_level(s, x0 + k as f64 * w, x0 + (k + 1) as f64 * w, dx))
+        .sum();
+    sum / n as f64
+}
+
 /// (d) The vertical jet in the shallow tank (H = 0.2 m, U0 = 1 m/s, open ends at the
 /// hydrostatic pressure) for `n` jet transit times H / U0 = 0.2 s: no instability, the fluid
-/// particle count within 1 % of its start at every 0.5 s, and the mean level far from the jet
-/// (0.25 m <= |x| < 0.45 m, 12.5-22.5 b out, short of the open ends' strips) within 1 % of H.
+/// particle count within 1 % of its start and the water level, the free surface's mean height
+/// over the whole tank, within 1 % of H at every 0.5 s. Also reported, not bounded: the mean
+/// level far from the jet (0.25 m <= |x| < 0.45 m, 12.5-22.5 b out, short of the ends'
+/// strips), which stands 1-2 % low under the surface currents (see below).
 fn tank_bottom_jet_long_run(n: f64) {
     let t_end = format!("time.t_end={:?}", n * 0.2);
     let sc = load("tank-bottom-jet", &[&t_end, "output.every=0.5", "output.snapshots=false"]);
     let (dx, depth) = (sc.resolution.dx, 0.2);
+    let [x0, x1] = sc.domain.x;
+    // (t, surface height, far level)
     let mut levels = Vec::new();
     let rep = headless::run_observed(&sc, &RunOptions::default(), 0.5, &mut |s: &Solver| {
-        levels.push((s.time(), mean_level(&s.snapshot(), dx, 0.25, 0.45)));
+        let snap = s.snapshot();
+        levels.push((s.time(), surface_height(&snap, dx, x0, x1), mean_level(&snap, dx, 0.25, 0.45)));
         Ok(())
     })
     .expect("run");
     let n0 = rep.series[0].n_fluid as f64;
     let count_drift = rep.series.iter().map(|r| (r.n_fluid as f64 / n0 - 1.0).abs()).fold(0.0, f64::max);
-    let (t_worst, level_worst) = levels
-        .iter()
-        .copied()
-        .max_by(|a, b| (a.1 / depth - 1.0).abs().total_cmp(&(b.1 / depth - 1.0).abs()))
-        .unwrap();
+    let worst = |f: fn(&(f64, f64, f64)) -> f64| {
+        levels
+            .iter()
+            .map(|l| (l.0, f(l) / depth))
+            .max_by(|a, b| (a.1 - 1.0).abs().total_cmp(&(b.1 - 1.0).abs()))
+            .unwrap()
+    };
+    let (t_worst, level_worst) = worst(|l| l.1);
+    let (t_far, far_worst) = worst(|l| l.2);
     let counts: Vec<f64> = rep.series.iter().step_by(4).map(|r| r.n_fluid as f64 / n0).collect();
     let lv: Vec<f64> = levels.iter().step_by(4).map(|l| l.1 / depth).collect();
+    let far: Vec<f64> = levels.iter().step_by(4).map(|l| l.2 / depth).collect();
     eprintln!(
-        "tank-bottom-jet, {n} transit times ({} s): {:?}; fluid count / start every 2 s {counts:.4?} (worst drift \
-         {count_drift:.4}); far level / H every 2 s {lv:.4?} (worst {:.4} at t = {t_worst:.1} s); {} steps, {:.0} s wall",
+        "tank-bottom-jet, {n} transit times ({} s): {:?}; every 2 s: fluid count / start {counts:.4?} (worst drift \
+         {count_drift:.4}), surface height / H {lv:.4?} (worst {level_worst:.4} at t = {t_worst:.1} s), far level / H \
+         {far:.4?} (worst {far_worst:.4} at t = {t_far:.1} s); {} steps, {:.0} s wall",
         n * 0.2,
         rep.summary.message,
-        level_worst / depth,
         rep.summary.steps,
         rep.summary.wall_time_s
     );
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
     assert!(count_drift < 0.01, "fluid particle count drifted {count_drift}");
-    assert!((level_worst / depth - 1.0).abs() < 0.01, "mean level {level_worst} m at t = {t_worst} s");
+    assert!((level_worst - 1.0).abs() < 0.01, "water level {level_worst} H at t = {t_worst} s");
 }
 
 /// Shifting beside a buffer: a free jet with shifting on (K = 12) runs through its start.
@@ -282,37 +304,34 @@ fn shifting_leaves_buffers_alone() {
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
 }
 
-/// Fifty transit times (10 s; 10-25 min): run with
+/// Fifty transit times (10 s; 15-40 min): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS on the far level only, as measured: stable to the end, mass booked exactly, and the
-/// fluid count within 0.42 % of its start at every 0.5 s (the far level's worst 0.985 H at
-/// 5.5 s; 872 s wall on two cores). A one-thread run of the same steps (`jetsph
-/// tank-bottom-jet --no-window --t-end 10 --set output.every=0.5 --out DIR`) gave a count of
-/// 0.9974-1.0009 (mass 1.0000-1.0017). The open ends hold their discharge at the nozzle's
-/// flux plus a drain of any excess volume over 2 s (`open_boundary::hold_discharge`). The
-/// level far from the jet, 0.984-1.007 H in that run, is 0.987 H at 0.5 s, as the nozzle's first water reaches the ends, and 0.984-0.986 H at
-/// 4.5-5.5 s, when the jet's recirculation reaches them, then 0.988-0.996 H. With the mass
-/// held, what the far region lacks stands over the jet: averaged over t = 7-10 s the surface
-/// is 17 mm above H within 5 cm of the axis (the impingement's stagnation head) and 1-2 mm
-/// below H at 0.25-0.45 m (the set-down that drives the jet's momentum out through the ends;
-/// J / (2 g H) = 5 mm between the axis and the ends). Holding that level to 1 % would take
-/// 1.3 % more water in the tank.
-/// Before, with the ends at the imposed hydrostatic level alone (long waves radiated through
-/// them by Flather's condition), the count held to 4 s and then went from 0.985 (5 s) to 1.044
-/// (9.5 s), far level 0.973-1.038 H: once the recirculation reached the ends they exchanged
-/// fluid in two layers (out at 0.4-0.47 m/s along the surface, in at 0.14-0.37 m/s along the
-/// bed, drawn in by the recirculation's suction, 250-490 Pa below hydrostatic 1-5 cm inside),
-/// and the level could not set the net. A proportional-integral trim of the level on the
-/// volume held the count to 0.996-1.022 (G = 2, T = 2 s); at G = 4, T = 1 s a particle left
-/// through the bed.
-/// Also tried and not kept: the ends driving the level beside them to H, as a weir does. The
-/// drain was the excess of the mean level within 0.2 m of each end, times the surface's
-/// length, instead of the volume's excess. In a one-thread run to 10 s the count fell from
-/// 1.0035 at 2 s to 0.992 at 8 s (0.9920-1.0048 overall). The ends' own level was 0.986-1.008 H
-/// every 0.5 s, and the far level 0.986-0.992 H over 4-10 s. The far window lies inside the
-/// jet's circulation. Over 3.5-5.5 s the surface in 5 cm bins stood still, 3-5 % of H low at
-/// 0.25-0.30 m and 6-7 % low at 0.10-0.15 m, under the surface currents, while 0.30-0.50 m
-/// sat at 0.98-1.01 H.
+/// FAILS on the water level by 0.12 % of H, as measured: stable to the end, mass booked
+/// exactly, the fluid count within 0.56 % of its start (0.9958-1.0011), the surface height
+/// 0.9888-1.0029 H, its worst at 8.5 s (2531 s wall on one thread beside other jobs). The
+/// level is the count's plus what the particles' spacing adds: by 8 s the surface stands 0.7 %
+/// below the count's level. With the volume relaxation off (`--set
+/// physics.volume_relaxation=0`, the scheme before it) the particles crowded (n dx^2 1.012 in
+/// the bulk and 1.043 within 2 cm of the bed by 10 s, their densities unmoved) and the surface
+/// sank to 0.979 H at 10 s (below 0.99 H from 7.5 s) with the count at 0.9971-1.0010. A
+/// first form of the relaxation, tau = 1000 h / c0 with each particle's own volume error
+/// unsmoothed, held the surface at 0.9931-1.0035 H (count 0.9954-1.0005), but moved the
+/// tank jets' momentum flux past its 10 % bound at the nozzle (1.10 J0 at 5 b).
+/// The far level, 0.25-0.45 m from the jet, is 0.9822 H at worst (5 s) and 0.985-0.992 H
+/// from 4 s on. That window lies under the jet's surface currents, which run out to the ends
+/// at 0.31-0.62 m/s along the surface (the run without the relaxation, t = 4-10 s, 5 cm bins;
+/// 0.05-0.08 m/s back along the bed), so u^2 / (2 g H) is 2.5-10 % of H: the surface there
+/// stands in troughs and crests of 0.93-1.01 H, 5-15 cm apart, and no window short of the
+/// ends sits in still water.
+/// Before the volume hold (the ends at the imposed hydrostatic level alone, long waves
+/// radiated through them by Flather's condition), the count held to 4 s and then went from
+/// 0.985 (5 s) to 1.044 (9.5 s): once the recirculation reached the ends they exchanged fluid
+/// in two layers (out at 0.4-0.47 m/s along the surface, in at 0.14-0.37 m/s along the bed,
+/// drawn in by the recirculation's suction, 250-490 Pa below hydrostatic 1-5 cm inside), and
+/// the level could not set the net. A proportional-integral trim of the level on the volume
+/// held the count to 0.996-1.022 (G = 2, T = 2 s); at G = 4, T = 1 s a particle left through
+/// the bed. Also tried and not kept: the ends driving the level beside them to H, as a weir
+/// does (count 0.9920-1.0048, far level 0.986-0.992 H over 4-10 s).
 #[test]
 #[ignore = "50 transit times take 15-30 minutes"]
 fn tank_bottom_jet_fifty_transit_times() {
