@@ -290,9 +290,9 @@ pub struct Physics {
     /// In tank-bottom-jet without it, by t = 10 s the fluid within 2 cm of the bed stood 4 %
     /// denser in number than its density said and the bulk 1.2 %, and the surface had sunk to
     /// 0.979 H with the particle count at 0.997 of its start; in the free jet, particles
-    /// crowded 3-5 % in beside the nozzle plate by 100-120 s until one crossed it. The default, 2000 h / c0
-    /// (0.95 s in the tank, 13 s in the free jet), is long against the acoustic noise it must
-    /// not feed and short against that drift.
+    /// crowded 3-5 % in beside the nozzle plate by 100-120 s until one crossed it. The
+    /// default, 2000 h / c0 (0.95 s in the tank, 13 s in the free jet), is long against the
+    /// acoustic noise it must not feed and short against that drift.
     #[serde(default = "default_volume_relaxation")]
     pub volume_relaxation: f64,
 }
@@ -435,6 +435,7 @@ fn default_delta() -> f64 {
 fn default_true() -> bool {
     true
 }
+
 fn default_volume_relaxation() -> f64 {
     2000.0
 }

@@ -204,8 +204,9 @@ impl Solver {
             Some(nu) => Viscosity::Laminar { nu },
             None => Viscosity::Artificial { alpha_h_c0: scene.fluid.alpha * h * c0 },
         };
+        let kernel = Kernel::new(h);
         Model {
-            kernel: Kernel::new(h),
+            kernel,
             rho0: scene.fluid.rho0,
             c0,
             viscosity,
@@ -230,7 +231,7 @@ impl Solver {
                 0.0 => 0.0,
                 tau => c0 / (tau * h),
             },
-            lattice_shepard: Kernel::new(h).lattice_shepard(res.dx),
+            lattice_shepard: kernel.lattice_shepard(res.dx),
         }
     }
 
