@@ -250,6 +250,7 @@ fn rates_impl(
     let (x, y) = (&parts.x[..], &parts.y[..]);
     let with_gradient = m.diffusion == DensityDiffusion::Antuono;
     let with_diffusion = m.diffusion != DensityDiffusion::None;
+    let with_relaxation = m.volume_rate > 0.0;
     rates.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, out)| {
         if parts.kind[a] != Kind::Fluid {
             *out = [0.0; 3];
@@ -266,7 +267,8 @@ fn rates_impl(
         let mut diff = 0.0; // sum_b psi_ab (r_ba . grad_a W) / r^2 V_b = -sum psi F V_b
         let mut fp = [0.0; 2]; // sum_b P_ab grad_a W V_b
         let mut fv = [0.0; 2]; // sum_b pi_ab grad_a W V_b
-        // The volume error's Shepard average over the fluid, sum_b e_b W_ab V_b / sum_b W_ab V_b.
+        // The volume error's Shepard average over the fluid, sum_b e_b W_ab V_b / sum_b W_ab V_b
+        // (not summed where the relaxation is off, as in coflow-jet).
         let w0 = m.kernel.w(0.0) * vol[a];
         let (mut e_sum, mut w_sum) = (aux[a][3] * w0, w0);
         grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
@@ -276,7 +278,7 @@ fn rates_impl(
             let fvol = f * vol;
             let (ub, vb) = (parts.u[b], parts.v[b]);
             let fluid_b = is_fluid_like(kb);
-            if fluid_b {
+            if fluid_b && with_relaxation {
                 e_sum += aux[b][3] * w * vol;
                 w_sum += w * vol;
             }
@@ -339,7 +341,9 @@ fn rates_impl(
         *out = [
             -fp[0] * inv_rho + visc * fv[0] + m.gravity[0],
             -fp[1] * inv_rho + visc * fv[1] + m.gravity[1],
-            -rho_a * div + m.diffusion_coef * diff + m.volume_rate * rho_a * e_sum / w_sum,
+            -rho_a * div
+                + m.diffusion_coef * diff
+                + if with_relaxation { m.volume_rate * rho_a * e_sum / w_sum } else { 0.0 },
         ];
     });
 }
