@@ -68,14 +68,16 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.983, 0.965, 0.999, 1.004, 1.091 at 1-5 b; mass flux 1.011 rho0 U0 b
-/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0008 of the window's
-/// start at its end. Before the volume relaxation: 0.994, 0.954, 1.010, 1.028, 1.096, count
-/// 1.0005 (123 s on two cores). Before the background pressure's pull beside the
-/// strips was balanced (`open_boundary::balance_background`) J was 1.000, 0.974, 1.008, 0.993,
-/// 1.063; the count was 0.999 with the open ends at the imposed level, radiating long waves, and
-/// 0.984 before they radiated. With the ends letting fluid in at their static pressure
-/// (before their total pressure) J was 0.970, 0.959, 1.028, 0.996, 1.040.
+/// Measured: J / J0 = 0.980, 0.980, 1.001, 0.985, 1.096 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0011 of the window's
+/// start at its end (with the scene's volume relaxation, tau = 1000 h / c0). With the default
+/// tau = 2000: 0.983, 0.965, 0.999, 1.004, 1.091, count 1.0008. Before the volume relaxation:
+/// 0.994, 0.954, 1.010, 1.028, 1.096, count 1.0005 (123 s on two cores). Before the background
+/// pressure's pull beside the strips was balanced (`open_boundary::balance_background`) J was
+/// 1.000, 0.974, 1.008, 0.993, 1.063; the count was 0.999 with the open ends at the imposed
+/// level, radiating long waves, and 0.984 before they radiated. With the ends letting fluid in
+/// at their static pressure (before their total pressure) J was 0.970, 0.959, 1.028, 0.996,
+/// 1.040.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -85,11 +87,12 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.085, 1.042 (1.092, 1.085 before the volume relaxation; 1.084, 1.046
+/// Measured: J / J0 = 1.094, 1.081 with the scene's volume relaxation, tau = 1000 h / c0
+/// (1.085, 1.042 at the default 2000; 1.092, 1.085 before the volume relaxation; 1.084, 1.046
 /// before the background pressure's pull beside the strips was balanced); mass flux 1.000
-/// rho0 U0 b; fluid count 0.9991 (1.0004 before the relaxation; 1.036, 1.015 and
-/// 0.997 with the open ends at the imposed level instead of holding their discharge); 136 s on
-/// two cores.
+/// rho0 U0 b; fluid count 0.9992 (0.9991 at tau = 2000, 1.0004 before the relaxation; 1.036,
+/// 1.015 and 0.997 with the open ends at the imposed level instead of holding their discharge);
+/// 136 s on two cores.
 /// Further down J is not the jet's conserved quantity: it rises to 1.19, 1.31, 1.39 J0 at 3, 4,
 /// 5 b (192 states; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the
 /// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around

@@ -306,23 +306,25 @@ fn shifting_leaves_buffers_alone() {
 
 /// Fifty transit times (10 s; 15-40 min): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS on the water level by 0.12 % of H, as measured: stable to the end, mass booked
-/// exactly, the fluid count within 0.56 % of its start (0.9958-1.0011), the surface height
-/// 0.9888-1.0029 H, its worst at 8.5 s (2531 s wall on one thread beside other jobs). The
-/// level is the count's plus what the particles' spacing adds: by 8 s the surface stands 0.7 %
-/// below the count's level. With the volume relaxation off (`--set
-/// physics.volume_relaxation=0`, the scheme before it) the particles crowded (n dx^2 1.012 in
-/// the bulk and 1.043 within 2 cm of the bed by 10 s, their densities unmoved) and the surface
-/// sank to 0.979 H at 10 s (below 0.99 H from 7.5 s) with the count at 0.9971-1.0010. A
-/// first form of the relaxation, tau = 1000 h / c0 with each particle's own volume error
-/// unsmoothed, held the surface at 0.9931-1.0035 H (count 0.9954-1.0005), but moved the
-/// tank jets' momentum flux past its 10 % bound at the nozzle (1.10 J0 at 5 b).
-/// The far level, 0.25-0.45 m from the jet, is 0.9822 H at worst (5 s) and 0.985-0.992 H
-/// from 4 s on. That window lies under the jet's surface currents, which run out to the ends
-/// at 0.31-0.62 m/s along the surface (the run without the relaxation, t = 4-10 s, 5 cm bins;
-/// 0.05-0.08 m/s back along the bed), so u^2 / (2 g H) is 2.5-10 % of H: the surface there
-/// stands in troughs and crests of 0.93-1.01 H, 5-15 cm apart, and no window short of the
-/// ends sits in still water.
+/// Measured, with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
+/// booked exactly, the fluid count within 0.41 % of its start (0.9959-1.0014), the surface
+/// height 0.9927-1.0041 H, its worst at 7.0 s (1533 s wall on one thread beside another run).
+/// The level is the count's plus what the particles' spacing adds: 0.3 % below the count's
+/// level over 6-10 s. At the default tau = 2000 h / c0 it FAILED by 0.12 %: the surface
+/// 0.9888-1.0029 H (worst at 8.5 s, 0.7 % below the count's level by 8 s), the count
+/// 0.9958-1.0011. With the volume relaxation off (`--set physics.volume_relaxation=0`, the
+/// scheme before it) the particles crowded (n dx^2 1.012 in the bulk and 1.043 within 2 cm of
+/// the bed by 10 s, their densities unmoved) and the surface sank to 0.979 H at 10 s (below
+/// 0.99 H from 7.5 s) with the count at 0.9971-1.0010. A first form of the relaxation,
+/// tau = 1000 h / c0 with each particle's own volume error unsmoothed, held the surface at
+/// 0.9931-1.0035 H (count 0.9954-1.0005), but moved the tank jets' momentum flux past its 10 %
+/// bound at the nozzle (1.10 J0 at 5 b); smoothed, at the same tau, they keep it.
+/// The far level, 0.25-0.45 m from the jet, is 0.9831 H at worst (5 s) and 0.985-0.989 H
+/// over 6-10 s (0.9822 and 0.985-0.992 at tau = 2000). That window lies under the jet's
+/// surface currents, which run out to the ends at 0.31-0.62 m/s along the surface (the run
+/// without the relaxation, t = 4-10 s, 5 cm bins; 0.05-0.08 m/s back along the bed), so
+/// u^2 / (2 g H) is 2.5-10 % of H: the surface there stands in troughs and crests of
+/// 0.93-1.01 H, 5-15 cm apart, and no window short of the ends sits in still water.
 /// Before the volume hold (the ends at the imposed hydrostatic level alone, long waves
 /// radiated through them by Flather's condition), the count held to 4 s and then went from
 /// 0.985 (5 s) to 1.044 (9.5 s): once the recirculation reached the ends they exchanged fluid

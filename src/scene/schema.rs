@@ -292,7 +292,9 @@ pub struct Physics {
     /// 0.979 H with the particle count at 0.997 of its start; in the free jet, particles
     /// crowded 3-5 % in beside the nozzle plate by 100-120 s until one crossed it. The
     /// default, 2000 h / c0 (0.95 s in the tank, 13 s in the free jet), is long against the
-    /// acoustic noise it must not feed and short against that drift.
+    /// acoustic noise it must not feed and short against that drift; the tank scenes, whose
+    /// jets stir the whole tank, set 1000 (the surface then stays within 0.3 % of the level
+    /// its particle count gives over 10 s, against 0.7 % at 2000).
     #[serde(default = "default_volume_relaxation")]
     pub volume_relaxation: f64,
 }
