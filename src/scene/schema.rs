@@ -159,6 +159,13 @@ pub struct Outflow {
     /// `[from, to]` along the side (m); default: the whole side.
     #[serde(default)]
     pub span: Option<[f64; 2]>,
+    /// Pressure zones only: the strip carries the entrainment flow that the scene's jet, issuing
+    /// from its wall into unbounded fluid, draws across this side (its velocity, and its
+    /// pressure by Bernoulli; `open_boundary::Entrainment`), instead of copying the fluid's.
+    /// The number is that jet's momentum flux K over U0^2 b. A finite box whose sides only
+    /// impose the ambient pressure lets the fluid it draws in turn downstream beside the jet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub entrainment: Option<f64>,
 }
 
 /// Velocity profile across an inlet.

@@ -291,3 +291,15 @@ fn jet_fields_are_validated() {
     let e = err(set("free-jet", &["jet.side=\"right\""]));
     assert!(e.field == "jet.position" && e.message.contains("pressure zone"), "{e}");
 }
+
+#[test]
+fn entrainment_fields_are_validated() {
+    let e = err(set("free-jet", &["pressure=[{side=\"top\",entrainment=3.0}]"]));
+    assert!(e.field == "pressure[0].entrainment" && e.message.contains("(0, 2]"), "{e}");
+    let e =
+        err(set("free-jet", &["pressure=[{side=\"top\"}]", "outflow=[{side=\"right\",entrainment=0.8}]"]));
+    assert!(e.field == "outflow[0].entrainment" && e.message.contains("only a pressure zone"), "{e}");
+    let e = err(set("open-channel", &["outflow=[]", "pressure=[{side=\"right\",entrainment=0.8}]"]));
+    assert!(e.field == "pressure[0].entrainment" && e.message.contains("[jet]"), "{e}");
+    assert!(set("free-jet", &["pressure=[{side=\"top\",entrainment=0.8},{side=\"right\"}]"]).is_ok());
+}

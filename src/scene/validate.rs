@@ -482,6 +482,32 @@ fn validate_zones(scene: &Scene) -> Result<(), Invalid> {
         }
         segments.push((edge, span, name));
     }
+    for (i, z) in scene.outflow.iter().enumerate() {
+        if z.entrainment.is_some() {
+            bad(
+                &format!("outflow[{i}].entrainment"),
+                "only a pressure zone, which passes flow both ways, can carry a jet's entrainment flow"
+                    .into(),
+            )?;
+        }
+    }
+    for (i, z) in scene.pressure.iter().enumerate() {
+        let Some(k) = z.entrainment else { continue };
+        let field = format!("pressure[{i}].entrainment");
+        if !(k.is_finite() && k > 0.0 && k <= 2.0) {
+            bad(&field, format!("must be in (0, 2], the jet's momentum flux over U0^2 b (got {k})"))?;
+        }
+        match &scene.jet {
+            None => bad(&field, "needs a [jet] whose entrainment flow the side carries".into())?,
+            Some(j) if j.side == z.side => {
+                bad(&field, "the jet's own wall cannot carry its entrainment flow".into())?
+            }
+            Some(_) => {}
+        }
+        if scene.fluid.nu.is_none_or(|nu| nu <= 0.0) {
+            bad(&field, "needs fluid.nu > 0: the jet's entrainment flow scales as (K nu)^(1/3)".into())?;
+        }
+    }
     for (i, z) in scene.inflow.iter().enumerate() {
         if !(z.velocity.is_finite() && z.velocity > 0.0) {
             bad(

@@ -559,6 +559,8 @@ impl Solver {
         self.check(n_fluid)?;
         if !self.zones.is_empty() || !self.open_sides.is_empty() {
             let m = &self.model;
+            let flows =
+                open_boundary::entrainment_flows(&self.zones, self.t, self.scene.fluid.nu.unwrap_or(0.0));
             open_boundary::extrapolate_buffers(
                 &mut self.parts,
                 &self.zones,
@@ -567,6 +569,7 @@ impl Solver {
                 m.gravity,
                 m.rho0,
                 m.c0,
+                &flows,
             );
             let depth = setup::depth(&self.scene);
             // The fluid's volume over the start's, each particle holding its lattice volume dx^2
@@ -582,6 +585,7 @@ impl Solver {
                 dt,
                 self.dx,
                 &self.imposed,
+                &flows,
             );
             self.mass_in += ex.mass_in;
             self.mass_out += ex.mass_out;
