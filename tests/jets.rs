@@ -412,6 +412,20 @@ fn free_jet_keeps_its_momentum() {
 ///   there beside the jet, and that flow counts in K's particle sum. The amplitudes for that K
 ///   are 0.963 and 1.078, then 0.966 and 1.072 (nu_eff 1.12 and 1.11 nu). The growth exponent
 ///   stays at 0.73-0.83 in every window from 40 s to 120 s.
+/// - Sides that carry that entrainment flow do not settle them either. With the top and bottom
+///   zones at `entrainment = 0.79` (the jet's K; `open_boundary::Entrainment`, blended in over
+///   20 s; the scene file so changed, JETSPH_FREE_JET_SCENE; 46 minutes on one core, stable),
+///   the sides' fluid runs back towards the plate at about 1 mm/s over 0-20 b and the box's
+///   mean pressure comes to 0.00 Pa by 44 s. Over 10-40 b: t = 40-60 s, x0 = 0.23 b, exponents
+///   -0.344 and 0.724 (both within 10 %), amplitudes 0.814 and 1.171 (K = 0.778 U0^2 b, for
+///   which 0.962 and 1.077); but t = 45-60 s gives x0 = -1.59 b, -0.386 and 0.800, and t =
+///   50-60 s x0 = -2.41 b, -0.400 and 0.829, with the amplitudes for the jet's K 0.99-1.00 and
+///   1.00-1.02 (nu_eff 0.99-1.03 nu). Over 10-30 b (40-60 s): -0.398 and 0.776, nu_eff 1.006
+///   nu. The local slopes of y_half (40-60 s) are 0.71, 0.74, 0.71 over 10-20, 20-30, 30-40 b
+///   (no longer rising), those of u_m -0.38, -0.36, -0.20: the centreline slows less in the
+///   last 10 b before the outlet, where K rises to 0.81-0.84. So the fitted exponents move by
+///   0.05-0.1 between windows whose jet is Bickley's for its K within 2 %: with a free virtual
+///   origin over 10-40 b they measure the window as much as the jet.
 ///
 /// Before the background pressure's pull beside the strips was balanced
 /// (`open_boundary::balance_background`), the box's far half sat about 0.15 Pa below its sides'
