@@ -411,7 +411,11 @@ fn free_jet_keeps_its_momentum() {
 ///   rising from 0.77 at 10-16 b to 0.85-0.87 at 26-32 b. The fluid the box draws in flows
 ///   there beside the jet, and that flow counts in K's particle sum. The amplitudes for that K
 ///   are 0.963 and 1.078, then 0.966 and 1.072 (nu_eff 1.12 and 1.11 nu). The growth exponent
-///   stays at 0.73-0.83 in every window from 40 s to 120 s.
+///   stays at 0.73-0.83 in every window from 40 s to 120 s. With the volume relaxation (on by
+///   default since) the same run stays stable to 150 s (103 minutes on one core), and its
+///   windows over 10-40 b give: t = 100-120 s, x0 = -0.79 b, -0.364 and 0.781; t = 120-140 s,
+///   x0 = 0.83 b, -0.337 and 0.713 (both within 10 %); t = 130-150 s, x0 = -0.26 b, -0.355 and
+///   0.759, K 0.827 U0^2 b and the amplitudes for it 0.950 and 1.097 (nu_eff 1.14 nu).
 /// - Sides that carry that entrainment flow do not settle them either. With the top and bottom
 ///   zones at `entrainment = 0.79` (the jet's K; `open_boundary::Entrainment`, blended in over
 ///   20 s; the scene file so changed, JETSPH_FREE_JET_SCENE; 46 minutes on one core, stable),
