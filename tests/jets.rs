@@ -450,7 +450,8 @@ fn free_jet_keeps_its_momentum() {
 /// run's `--set` overrides, space separated; JETSPH_FREE_JET_SCENE: its scene, if not
 /// free-jet). JETSPH_FREE_JET_FROM sets the window's start (default: the last 20 s) and
 /// JETSPH_FREE_JET_LAST the last station in slot widths (default 40; stations every 2 b from
-/// 10 b).
+/// 10 b). JETSPH_FREE_JET_DUMP=FILE writes the window's mean sections (x / b, u_max,
+/// half-width, the jet's K at the station) as CSV, for fits outside the test.
 #[test]
 #[ignore]
 fn free_jet_matches_bickley() {
@@ -532,6 +533,14 @@ fn free_jet_matches_bickley() {
     let xs: Vec<f64> = secs.iter().map(|s| s.s).collect();
     let um: Vec<f64> = secs.iter().map(|s| s.u_max).collect();
     let yh: Vec<f64> = secs.iter().map(|s| s.half_width).collect();
+    // The window's mean sections, for fits outside this test (JETSPH_FREE_JET_DUMP=FILE).
+    if let Ok(file) = std::env::var("JETSPH_FREE_JET_DUMP") {
+        let mut csv = String::from("x_over_b,u_max,half_width,k_jet\n");
+        for (s, k) in secs.iter().zip(&k_sum) {
+            csv += &format!("{},{},{},{}\n", s.s / b, s.u_max, s.half_width, k / n as f64);
+        }
+        std::fs::write(&file, csv).unwrap();
+    }
     for s in &secs {
         let (bu, bh) = bickley(u0 * u0 * b, nu, s.s);
         eprintln!(

@@ -840,20 +840,17 @@ pub fn exchange(
     let n = parts.len();
     let mut keep = vec![true; n];
     let mut born = Vec::new();
-    // The zone index of an entraining strip's particle at (x, y).
-    let entraining = |x: f64, y: f64| {
-        zones
-            .iter()
-            .position(|z| z.kind != ZoneKind::Inflow && z.near(x, y))
-            .filter(|&zi| flows.get(zi).is_some_and(Option::is_some))
-    };
+    // The strip (outflow or pressure zone) a particle at (x, y) belongs to, and the
+    // entrainment flow it carries, if any.
+    let strip_of = |x: f64, y: f64| zones.iter().position(|z| z.kind != ZoneKind::Inflow && z.near(x, y));
+    let flow_of = |zi: usize| flows.get(zi).copied().flatten();
     let any_flow = flows.iter().any(Option::is_some);
     for i in 0..n {
         if matches!(parts.kind[i], Kind::Inflow | Kind::Outflow) {
             let (mut u, mut v) = (parts.u[i], parts.v[i]);
             if any_flow
                 && parts.kind[i] == Kind::Outflow
-                && let Some(zi) = entraining(parts.x[i], parts.y[i])
+                && let Some(zi) = strip_of(parts.x[i], parts.y[i]).filter(|&zi| flow_of(zi).is_some())
             {
                 let nrm = zones[zi].normal;
                 let un = u * nrm[0] + v * nrm[1];
@@ -903,10 +900,11 @@ pub fn exchange(
                 parts.v[i] = u * z.normal[1];
             }
             Kind::Outflow => {
-                let zone = zones.iter().find(|z| z.kind != ZoneKind::Inflow && z.near(x, y));
+                let zi = strip_of(x, y);
+                let zone = zi.map(|zi| &zones[zi]);
                 // The speed into the domain, for a pressure zone's entering pressure.
                 let u_in = zone.map_or(0.0, |z| parts.u[i] * z.normal[0] + parts.v[i] * z.normal[1]);
-                let flow = if any_flow { entraining(x, y).and_then(|zi| flows[zi]) } else { None };
+                let flow = zi.and_then(flow_of);
                 let (p, rho) = match zone {
                     Some(z) if z.kind == ZoneKind::Pressure => {
                         let (p, rho) = imposed.entering(y, u_in);
