@@ -431,6 +431,29 @@ fn free_jet_keeps_its_momentum() {
 ///   0.05-0.1 between windows whose jet is Bickley's for its K within 2 %: with a free virtual
 ///   origin over 10-40 b they measure the window as much as the jet.
 ///
+/// - Nor is it the fit. With each station's standard error taken from the spread of five
+///   10 s sub-windows (0.1-0.5 % in u_m and y_half), the 150 s run's means over t = 100-150 s,
+///   10-40 b, reject Bickley's exponents for every virtual origin (chi^2 416 for 27 degrees of
+///   freedom at the best, x0 = 1.86 b, against 118 with free exponents at x0 = 0.0 b); the free
+///   fit's 95 % range is -0.372 to -0.339 and 0.724 to 0.791 (x0 -1.05 to 0.65 b, chi^2 scaled
+///   to its minimum). The profile carries sech^2's momentum (1.513 u_m^2 y_half / K is
+///   0.98-1.03 at every station), but u_m y_half^2 / x, 4.66 nu in Bickley's jet, rises from
+///   4.87 nu at 10 b to 5.7 nu over 28-40 b: the jet widens faster than Bickley's as it goes.
+///   Beside it the fluid runs downstream 1.5-4 mm/s faster than an unbounded fluid's
+///   (Bickley's tail plus the potential flow) over 10-40 b, with the top and bottom
+///   entraining as well (t = 40-60 s).
+/// - Two more boxes (session 17). The left side open around the slot (two pressure zones
+///   beside it, the plate gone; with the balance above and Bernoulli's entering pressure) is
+///   still ill-posed: J / J0 = 1.37-1.72 over 1-8 b at t = 30-40 s. A far side that carries
+///   the entrainment flow outside the jet (the strip following the fluid where the jet's own
+///   profile is above 7 %, blended in after the starting jet's head has passed, t = 20-40 s;
+///   branch `exp/far-side-entrainment`), with the top and bottom entraining too, ran stable
+///   to 80 s and gave exponents within 10 % at t = 40-60 s (-0.333, 0.715), 45-60 s (-0.319,
+///   0.678) and 50-60 s (-0.317, 0.672), but -0.366 and 0.746 at 60-70 s and -0.379 and 0.783
+///   at 70-80 s, the amplitudes for the jet's K 0.94-0.96 and 1.09-1.12; the fluid beside the
+///   jet still ran 2-4 mm/s downstream at 30 b. Far side alone: the far corner with a side
+///   tore at 25 s (imposed from the start) and at 52 s (blended in after the head).
+///
 /// Before the background pressure's pull beside the strips was balanced
 /// (`open_boundary::balance_background`), the box's far half sat about 0.15 Pa below its sides'
 /// ambient and drew 6-7 mm/s in through the top and bottom over 5-20 b: K rose from 0.78 to
