@@ -430,7 +430,6 @@ fn free_jet_keeps_its_momentum() {
 ///   last 10 b before the outlet, where K rises to 0.81-0.84. So the fitted exponents move by
 ///   0.05-0.1 between windows whose jet is Bickley's for its K within 2 %: with a free virtual
 ///   origin over 10-40 b they measure the window as much as the jet.
-///
 /// - Nor is it the fit. With each station's standard error taken from the spread of five
 ///   10 s sub-windows (0.1-0.5 % in u_m and y_half), the 150 s run's means over t = 100-150 s,
 ///   10-40 b, reject Bickley's exponents for every virtual origin (chi^2 416 for 27 degrees of
@@ -441,14 +440,18 @@ fn free_jet_keeps_its_momentum() {
 ///   4.87 nu at 10 b to 5.7 nu over 28-40 b: the jet widens faster than Bickley's as it goes.
 ///   Beside it the fluid runs downstream 1.5-4 mm/s faster than an unbounded fluid's
 ///   (Bickley's tail plus the potential flow) over 10-40 b, with the top and bottom
-///   entraining as well (t = 40-60 s).
-/// - Two more boxes (session 17). The left side open around the slot (two pressure zones
-///   beside it, the plate gone; with the balance above and Bernoulli's entering pressure) is
-///   still ill-posed: J / J0 = 1.37-1.72 over 1-8 b at t = 30-40 s. A far side that carries
-///   the entrainment flow outside the jet (the strip following the fluid where the jet's own
-///   profile is above 7 %, blended in after the starting jet's head has passed, t = 20-40 s;
-///   branch `exp/far-side-entrainment`), with the top and bottom entraining too, ran stable
-///   to 80 s and gave exponents within 10 % at t = 40-60 s (-0.333, 0.715), 45-60 s (-0.319,
+///   entraining as well (t = 40-60 s). That drift grows with the background pressure: at
+///   p_b = 0.75, 1 and 2 Pa (`--set physics.background_pressure=...`, one thread, t = 40-60 s)
+///   the fluid at (20 b, 9 b) runs at +0.7, +1.4 and +3.1 mm/s (an unbounded fluid's about
+///   -2.4), and the exponents are -0.367 and 0.706, -0.401 and 0.726, -0.339 and 0.853: what
+///   `open_boundary::balance_background` leaves of the background pressure's pull drives it.
+/// - Two more boxes, tried and not kept. The left side open around the slot (two pressure
+///   zones beside it, the plate gone; with the balance above and Bernoulli's entering
+///   pressure) is still ill-posed: J / J0 = 1.37-1.72 over 1-8 b at t = 30-40 s. A far side
+///   that carries the entrainment flow outside the jet (the strip following the fluid where
+///   the jet's own profile is above 7 %, blended in after the starting jet's head has passed,
+///   t = 20-40 s), with the top and bottom entraining too, ran stable to 80 s and gave
+///   exponents within 10 % at t = 40-60 s (-0.333, 0.715), 45-60 s (-0.319,
 ///   0.678) and 50-60 s (-0.317, 0.672), but -0.366 and 0.746 at 60-70 s and -0.379 and 0.783
 ///   at 70-80 s, the amplitudes for the jet's K 0.94-0.96 and 1.09-1.12; the fluid beside the
 ///   jet still ran 2-4 mm/s downstream at 30 b. Far side alone: the far corner with a side
