@@ -238,8 +238,15 @@ fn momentum_inside(
 /// `free_jet_keeps_its_momentum`), dM/dt the change over the window of the momentum inside.
 /// Returns the balance's miss (dM/dt + J + P + S - U0^2 b - P(0)) / (U0^2 b) at each station,
 /// and the nozzle's mass flux over rho0 U0 b.
-fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f64]) -> (Vec<f64>, f64) {
-    let sc = scene::load(case, &[]).unwrap().scene;
+fn momentum_balance(
+    case: &str,
+    set: &[&str],
+    window: [f64; 2],
+    samples: usize,
+    stations: &[f64],
+) -> (Vec<f64>, f64) {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let sc = scene::load(case, &set).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
     // The hydrostatic profile the open ends impose (0 without a free surface).
@@ -293,9 +300,9 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
 }
 
 /// The free jet's near field, 2-8 b, t = 12-16 s (the starting jet's head, and the slug of
-/// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s), in the scene's own box: its momentum
-/// balance closes. For the control volume from the nozzle plate to the station s, 5 b each side
-/// of the axis,
+/// fluid at up to 2 J0 behind it, pass 10 b by t = 12 s), in a box 30 b long and 8 b to each
+/// side of the axis (the scene's is 50 b x +-12.5 b): its momentum balance closes. For the
+/// control volume from the nozzle plate to the station s, 5 b each side of the axis,
 /// ```text
 /// dM/dt + J(s) + P(s) + S(s) = U0^2 b + P(0)
 /// ```
@@ -308,18 +315,20 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
 /// cross it every dx / U0 = 0.05 s and pulse the exit's pressure by +-2 Pa) and over several
 /// periods of the box's 1-2 Hz acoustic modes (over t = 14-16 s in 147 states the balance read
 /// 1.05-1.07, or 1.08-1.12 with the states shifted by a fraction of their spacing).
-/// Measured: P(0) = -0.169 U0^2 b; J = 0.786, 0.796, 0.800, 0.782, 0.721 U0^2 b, dM/dt =
-/// +0.009, +0.019, +0.021, +0.039, +0.063 U0^2 b (the near field still filling) and the balance
-/// over U0^2 b + P(0) = 0.918, 0.931, 0.921, 0.919, 0.929 at 2, 3, 4, 6, 8 b (0.907-0.853
-/// without dM/dt); mass flux 1.003 rho0 U0 b (393 s on two cores). Over t = 10-14 s it is
-/// 0.927-0.950, dM/dt down to -0.073 U0^2 b at 8 b as the slug leaves. Later, in the settled
-/// flow, t = 24-28 s (twice the run, 503 s), the steady balance is 1.022, 1.035, 1.024,
-/// 1.037, 1.029 with J = 0.898, 0.901, 0.884, 0.864, 0.858 U0^2 b and P(0) = -0.156 U0^2 b:
-/// the balance reads some 3 % high settled and 7 % low filling, with the same sign at every
-/// station (not traced further; the particle sums of the pressure are the likeliest cause),
-/// within the 10 % asked. A box 20 b x +-6 b (a fifth of
-/// the particles) is no cheaper way to it: its pressure swings from window to window, the
-/// balance 0.92-0.99 at t = 12-16 s and 1.01-1.10 at 16-20 s.
+/// Measured: P(0) = -0.148 U0^2 b; J = 0.792, 0.798, 0.808, 0.811, 0.786 U0^2 b, dM/dt =
+/// -0.003, -0.003, -0.015, -0.026, -0.035 U0^2 b, and the balance over U0^2 b + P(0) = 0.913,
+/// 0.933, 0.917, 0.936, 0.931 at 2, 3, 4, 6, 8 b; mass flux 1.0025 rho0 U0 b (114 s on two
+/// cores, the same to the digit on one thread; at t = 8-12 s, as the slug passes, 0.923-0.961).
+/// The scene's own box (20k particles against 7.7k; 393 s on two cores) gives the same within
+/// 0.02: P(0) = -0.169 U0^2 b, J = 0.786, 0.796, 0.800, 0.782, 0.721 U0^2 b, dM/dt = +0.009 to
+/// +0.063 U0^2 b (its larger near field still filling), balance 0.918, 0.931, 0.921, 0.919,
+/// 0.929. Over t = 10-14 s it was 0.927-0.950 there, dM/dt down to -0.073 U0^2 b at 8 b as the
+/// slug leaves; later, in the settled flow, t = 24-28 s (503 s), the steady balance was 1.022,
+/// 1.035, 1.024, 1.037, 1.029 with J = 0.898, 0.901, 0.884, 0.864, 0.858 U0^2 b and P(0) =
+/// -0.156 U0^2 b: the balance reads some 3 % high settled and 7 % low filling, with the same
+/// sign at every station (not traced further; the particle sums of the pressure are the
+/// likeliest cause), within the 10 % asked. A box 20 b x +-6 b (a fifth of the particles)
+/// swings from window to window: the balance 0.92-0.99 at t = 12-16 s and 1.01-1.10 at 16-20 s.
 ///
 /// J itself is not held within 10 % of U0^2 b (the issue's target, open): the jet entrains fluid
 /// along the plate, whose pressure falls below ambient, and the plate takes a part of the flux
@@ -328,7 +337,11 @@ fn momentum_balance(case: &str, window: [f64; 2], samples: usize, stations: &[f6
 /// below its sides' ambient and drew a spurious through-flow.
 #[test]
 fn free_jet_keeps_its_momentum() {
-    let (miss, mass_flux) = momentum_balance("free-jet", [12.0, 16.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
+    // The near field's box, 30 b x +-8 b (see above).
+    let small =
+        ["domain.x=[0.0,0.6]", "domain.y=[-0.16,0.16]", "fluid.blocks=[{x=[0.0,0.6],y=[-0.16,0.16]}]"];
+    let (miss, mass_flux) =
+        momentum_balance("free-jet", &small, [12.0, 16.0], 400, &[2.0, 3.0, 4.0, 6.0, 8.0]);
     for m in miss {
         assert!(m.abs() < 0.1, "momentum balance misses by {m} U0^2 b");
     }
