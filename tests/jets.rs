@@ -458,6 +458,37 @@ fn free_jet_keeps_its_momentum() {
 ///   the fluid at (20 b, 9 b) runs at +0.7, +1.4 and +3.1 mm/s (an unbounded fluid's about
 ///   -2.4), and the exponents are -0.367 and 0.706, -0.401 and 0.726, -0.339 and 0.853: what
 ///   `open_boundary::balance_background` leaves of the background pressure's pull drives it.
+/// - The pull acts on the particles' spacing, not only at the strips. In the 150 s run at t =
+///   50-52 s the fluid's number density (its Shepard sum with V = dx^2, against a lattice's
+///   1.0090) is a lattice's within 0.1 % over most of the box, but 0.3-1.5 % below it in the
+///   jet (|y| < 2.5 b), 0.2-1.1 % below it in the 2.5 b by the top and bottom strips (up to
+///   2.3 % on their first two rows), and 3 % above it by the strips at 35-40 b. On a smooth
+///   deficit the pull -2 p_b G / rho acts as a pressure 2 p_b (n / n_lattice - 1) would:
+///   10-30 mPa at p_b = 1 Pa, the size of the box's
+///   deficit and of the entrainment flow's own pressures (rho v^2 / 2 is 12-50 mPa at
+///   5-10 mm/s). On the rows 2-7 dx from the top and bottom strips, past the balance's reach,
+///   it pulls 0.2-2.4 mm/s^2 outwards; through the far side beyond |y| = 8 b fluid leaves at
+///   6 cm^2/s (t = 40-60 s; 4 and 13 cm^2/s at p_b = 0.75 and 2 Pa), where an unbounded fluid
+///   would come in, against a pressure 30-120 mPa below the strip's. Taking out the pull's
+///   smooth part everywhere (G less its Shepard mean over the kernel, for fluid off walls and
+///   inlets, in place of the balance; tried, not kept) drained the box: half its particles were
+///   gone by 18.1 s with the density unchanged, as the smooth part is what ties the particle
+///   count to the density at open boundaries. A stronger volume relaxation (`--set
+///   physics.volume_relaxation=500`, tau = 500 h / c0) left the exponents at -0.391 and 0.716
+///   (t = 40-60 s; -0.422 and 0.804 with p_b = 0.75 Pa as well, whose K is 0.853 U0^2 b and
+///   its amplitudes for it 1.013 and 0.984) and the drift at (20 b, 9 b) at +1.6 mm/s.
+/// - Lowering p_b, with that balance carried 3 supports deep from each strip (rows past the
+///   strip's reach included; tried, not kept), trades the exponents against the amplitudes, and
+///   neither holds over the windows t = 40-60, 45-60 and 50-60 s (10-40 b, one thread each):
+///   - p_b = 1 Pa: -0.412 and 0.776 (40-60 s).
+///   - p_b = 0.75 Pa: -0.367 and 0.731, -0.332 and 0.693, -0.340 and 0.703, within 10 % in all
+///     three; but the amplitudes are 0.903 and 1.071, 0.890 and 1.111, 0.890 and 1.096 (K =
+///     0.856 U0^2 b). With the balance as shipped at 0.75 Pa: -0.367 and 0.706, -0.351 and
+///     0.704, -0.374 and 0.735, amplitudes 0.88-0.89 and 1.11-1.14.
+///   - p_b = 0.6 Pa: K = 0.92-0.93 U0^2 b (J / J0 0.93-1.00 over 1-8 b), amplitudes 0.95-0.98
+///     and 0.98-1.05, but growth exponents 0.866, 0.775 and 0.773.
+///   - So the fitted exponents move by 0.03-0.05 between neighbouring settings and windows, as
+///     much as the 10 % band is wide (0.033 and 0.067).
 /// - Two more boxes, tried and not kept. The left side open around the slot (two pressure
 ///   zones beside it, the plate gone; with the balance above and Bernoulli's entering
 ///   pressure) is still ill-posed: J / J0 = 1.37-1.72 over 1-8 b at t = 30-40 s. A far side
