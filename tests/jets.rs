@@ -484,7 +484,9 @@ fn free_jet_keeps_its_momentum() {
 ///   - p_b = 0.75 Pa: -0.367 and 0.731, -0.332 and 0.693, -0.340 and 0.703, within 10 % in all
 ///     three; but the amplitudes are 0.903 and 1.071, 0.890 and 1.111, 0.890 and 1.096 (K =
 ///     0.856 U0^2 b). With the balance as shipped at 0.75 Pa: -0.367 and 0.706, -0.351 and
-///     0.704, -0.374 and 0.735, amplitudes 0.88-0.89 and 1.11-1.14.
+///     0.704, -0.374 and 0.735, amplitudes 0.88-0.89 and 1.11-1.14. Run on to 80 s (37
+///     minutes), the deep balance's exponents leave the band again: -0.440 and 0.834 at t =
+///     60-80 s, -0.429 and 0.877 at 70-80 s (K = 0.88-0.90 U0^2 b).
 ///   - p_b = 0.6 Pa: K = 0.92-0.93 U0^2 b (J / J0 0.93-1.00 over 1-8 b), amplitudes 0.95-0.98
 ///     and 0.98-1.05, but growth exponents 0.866, 0.775 and 0.773.
 ///   - So the fitted exponents move by 0.03-0.05 between neighbouring settings and windows, as
