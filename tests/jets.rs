@@ -22,9 +22,14 @@ struct JetRun {
     n_ratio: f64,
 }
 
-fn run(case: &str, set: &[&str], ambient: f64, window: [f64; 2], stations: &[f64]) -> JetRun {
+/// A built-in scene with `--set`-style overrides.
+fn load(case: &str, set: &[&str]) -> scene::Scene {
     let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let sc = scene::load(case, &set).unwrap().scene;
+    scene::load(case, &set).unwrap().scene
+}
+
+fn run(case: &str, set: &[&str], ambient: f64, window: [f64; 2], stations: &[f64]) -> JetRun {
+    let sc = load(case, set);
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx) = (jet.velocity, jet.width, sc.resolution.dx);
     let mut sim = Solver::new(&sc);
@@ -245,8 +250,7 @@ fn momentum_balance(
     samples: usize,
     stations: &[f64],
 ) -> (Vec<f64>, f64) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let sc = scene::load(case, &set).unwrap().scene;
+    let sc = load(case, set);
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
     // The hydrostatic profile the open ends impose (0 without a free surface).
