@@ -368,6 +368,30 @@ fn free_jet_keeps_its_momentum() {
 /// x0 = -0.44 b, -0.392 and 0.739, 0.835 and 1.130: the fit is good to about 0.01 in the
 /// exponents.
 ///
+/// What an exact solver would give (printed by the test). Bickley's exponents are the far field's.
+/// A jet from a slot in a wall entrains fluid that runs back towards the wall, so its momentum flux
+/// falls as x^(-1/3) towards its far-field value J_inf
+/// (`diagnostics::jet::wall_jet_momentum_ratio`: second order, unbounded fluid). For the K this jet
+/// carries at 10 b, 0.79 U0^2 b, J_inf is 0.68 U0^2 b and the flux falls to 0.75 U0^2 b at 40 b.
+/// The near field follows the law too: fitted over 2-8 b (J_inf 0.682 U0^2 b, t = 40-60 s) it is
+/// within 1.3 % of the run's J at each station there (1.0 % at b/6; 1.8-2.6 % at t = 80-100 and
+/// 100-150 s, where a flux constant along the jet misses by 5-7 %; in the near field's 30 b x +-8 b
+/// box the stations scatter by up to 5.5 % about it at t = 30-40 s, too much for a CI check), and
+/// it gives 0.800 U0^2 b at 10 b, where the run has 0.793. So the flux the plate takes is this
+/// decay, not a loss to the scheme. Bickley's laws for that flux, fitted as the test fits the run,
+/// give x0 = 0.19 b and exponents -0.357 and 0.674: the 10 % band leaves an exact solution 0.010 on
+/// the decay exponent (the band's edge is -0.367) and 0.06 on the growth exponent. The run's K
+/// falls faster over 10-34 b (0.79 -> 0.72, theory's 0.79 -> 0.76) and rises again over the last 6
+/// b before the outlet. The amplitudes for K = U0^2 b are out of an exact solution's reach at Re =
+/// 30: with J = 0.75-0.79 U0^2 b over 10-40 b they are (J / U0^2 b)^(2/3) = 0.83-0.85 and (J / U0^2
+/// b)^(-1/3) = 1.08-1.10 of Bickley's.
+/// - Resolution is not what is left: at dx = b/6 (`--set resolution.dx=0.0033333333333333335`,
+///   45k particles, 51 minutes on two cores) u_m and y_half over 10-30 b at t = 40-60 s are
+///   b/4's within 2 % (fitted there: x0 = -0.85 b, -0.403 and 0.746; b/4: -0.73 b, -0.405 and
+///   0.752, the 150 s run's window), and J / J0 over 1-8 b is 0.79-0.85 (b/4: 0.81-0.88).
+///   Over 10-40 b it fits worse (-0.422 and 0.919): the jet stops slowing over 32-40 b, its
+///   K rising from 0.75 U0^2 b at 26-30 b to 0.94 at 40 b.
+///
 /// The test prints the two errors apart. A_u^2 A_b is 0.661 K, and A_u A_b^2 is 4.66 nu
 /// whatever K is, so the jet's own K (the particle sum of u^2 at the stations) and an effective
 /// viscosity nu_eff = nu (A_u / Bickley's) (A_b / Bickley's)^2 follow. Over 10-30 b, t =
@@ -644,6 +668,25 @@ fn free_jet_matches_bickley() {
         "free-jet: J / J0 at {near:?} b {:.3?}",
         j_near.iter().map(|j| j / (n as f64 * u0 * u0 * b)).collect::<Vec<_>>()
     );
+    // The near field against the second-order decay of a jet from a wall, J_inf (1 + c (nu^2 /
+    // (J_inf x))^(1/3)), J_inf fitted over 2-8 b (the far-field law, stretched to the near field).
+    let ratio = |j: f64, x: f64| jetsph::diagnostics::jet::wall_jet_momentum_ratio(j, nu, x);
+    let j0 = u0 * u0 * b;
+    let measured: Vec<(f64, f64)> =
+        near.iter().zip(&j_near).filter(|(s, _)| **s >= 2.0).map(|(s, j)| (s * b, j / n as f64)).collect();
+    let misfit = |ji: f64| measured.iter().map(|(x, j)| (ji * ratio(ji, *x) / j - 1.0).powi(2)).sum::<f64>();
+    let j_inf_near = (0..=4000)
+        .map(|k| j0 * (0.3 + 0.9 * k as f64 / 4000.0))
+        .min_by(|a, c| misfit(*a).total_cmp(&misfit(*c)))
+        .unwrap();
+    eprintln!(
+        "free-jet: near field 2-8 b against the second-order decay: J_inf = {:.3} U0^2 b, deviations {:+.3?}, \
+         the law at 10 b {:.3} (the run's K there {:.3})",
+        j_inf_near / j0,
+        measured.iter().map(|(x, j)| j_inf_near * ratio(j_inf_near, *x) / j - 1.0).collect::<Vec<_>>(),
+        j_inf_near * ratio(j_inf_near, 10.0 * b) / j0,
+        k_sum[0] / (n as f64 * j0)
+    );
     let (ku, kb) = bickley(k_jet, nu, 1.0);
     eprintln!(
         "free-jet: the jet's K over {:.0}-{:.0} b {:.4} U0^2 b (stations {:.3?}); amplitude ratios for it {:.3} and {:.3}; \
@@ -655,6 +698,29 @@ fn free_jet_matches_bickley() {
         a_u / ku,
         a_b / kb,
         (a_u / ku) * (a_b / kb).powi(2)
+    );
+    // What an exact solver would give in an unbounded fluid, to second order: Bickley's laws for
+    // the local momentum flux of a jet from a wall, which falls as x^(-1/3) towards J_inf
+    // (`wall_jet_momentum_ratio`; x from the slot), J_inf set by the jet's K at the first
+    // station, fitted as the run is.
+    let k_first = k_sum[0] / n as f64;
+    let j_inf = (0..20).fold(k_first, |j, _| k_first / ratio(j, xs[0]));
+    let (tu, tb): (Vec<f64>, Vec<f64>) = xs.iter().map(|&x| bickley(j_inf * ratio(j_inf, x), nu, x)).unzip();
+    let theory = fit_power_laws(&xs, &[&tu, &tb], [-30.0 * b, 9.0 * b]);
+    let local = |x: f64| jetsph::diagnostics::jet::wall_jet_local_exponents(j_inf, nu, x);
+    eprintln!(
+        "free-jet: second-order theory for J_inf = {:.3} U0^2 b (J {:.3} -> {:.3} U0^2 b over the stations; the run's K {:.3} -> {:.3}): \
+         x0 = {:.2} b, exponents {:.4} and {:.4} (local, from the slot: {:.3?} at the first station, {:.3?} at the last)",
+        j_inf / (u0 * u0 * b),
+        j_inf * ratio(j_inf, xs[0]) / (u0 * u0 * b),
+        j_inf * ratio(j_inf, xs[xs.len() - 1]) / (u0 * u0 * b),
+        k_first / (u0 * u0 * b),
+        k_sum[k_sum.len() - 1] / (n as f64 * u0 * u0 * b),
+        theory[0].x0 / b,
+        theory[0].n,
+        theory[1].n,
+        local(xs[0]),
+        local(xs[xs.len() - 1])
     );
     eprintln!(
         "free-jet: fit over {:.0}-{:.0} b, t = {:.0}-{:.0} s, {n} snapshots: x0 = {:.2} b, u_m exponent {:.4}, y_half exponent {:.4}; \
