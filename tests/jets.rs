@@ -336,7 +336,10 @@ fn momentum_balance(
 ///
 /// J itself is not held within 10 % of U0^2 b (the target, open): the jet entrains fluid
 /// along the plate, whose pressure falls below ambient, and the plate takes a part of the flux
-/// (`free_jet_matches_bickley`); in the steady flow (t = 40-60 s) J is 0.80-0.91 J0 over 1-8 b.
+/// (`free_jet_matches_bickley`); in the steady flow (t = 40-60 s) J is 0.80-0.91 J0 over 1-8 b,
+/// and over 2-8 b within 1.3 % of the second-order decay of a jet from a wall
+/// (`diagnostics::jet::wall_jet_momentum_ratio`, with J_inf = 0.68 U0^2 b): the physics', not
+/// the scheme's.
 /// With p_b = 5 Pa (before) J was 0.93-1.00 J0 at t = 8-10 s, but that box sat 0.1-0.2 Pa
 /// below its sides' ambient and drew a spurious through-flow.
 #[test]
@@ -391,6 +394,16 @@ fn free_jet_keeps_its_momentum() {
 ///   0.752, the 150 s run's window), and J / J0 over 1-8 b is 0.79-0.85 (b/4: 0.81-0.88).
 ///   Over 10-40 b it fits worse (-0.422 and 0.919): the jet stops slowing over 32-40 b, its
 ///   K rising from 0.75 U0^2 b at 26-30 b to 0.94 at 40 b.
+/// - Nor is the outlet's nearness all of it. In a box 70 b long (`--set "domain.x=[0.0,1.4]"
+///   --set "fluid.blocks=[{x=[0.0,1.4],y=[-0.25,0.25]}]"`, 28k particles, 37 minutes on one
+///   core) the growth exponent comes within 10 % once the starting jet's wake has gone, but the
+///   decay exponent stays out: t = 40-60 s, x0 = -1.98 b, -0.389 and 0.808 (K still rising to
+///   0.91 U0^2 b over 34-40 b); 45-60 s, -0.16 b, -0.378 and 0.727; 50-60 s, -0.28 b, -0.390 and
+///   0.725. There K wanders 0.74-0.82 U0^2 b along the jet where the theory's falls smoothly
+///   0.79 -> 0.75, and u_m's local slopes over 10-20, 20-30, 30-40 b are -0.35, -0.40, -0.39
+///   (theory's -0.36). The near field follows the decay within 1.3-2.5 % in all three windows.
+///   The same box with the top and bottom entraining (`entrainment = 0.79`) stopped at 15.5 s:
+///   a particle left through the nozzle plate at its corner with the top side.
 ///
 /// The test prints the two errors apart. A_u^2 A_b is 0.661 K, and A_u A_b^2 is 4.66 nu
 /// whatever K is, so the jet's own K (the particle sum of u^2 at the stations) and an effective
