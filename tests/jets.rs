@@ -403,7 +403,9 @@ fn free_jet_keeps_its_momentum() {
 ///   0.79 -> 0.75, and u_m's local slopes over 10-20, 20-30, 30-40 b are -0.35, -0.40, -0.39
 ///   (theory's -0.36). The near field follows the decay within 1.3-2.5 % in all three windows.
 ///   The same box with the top and bottom entraining (`entrainment = 0.79`) stopped at 15.5 s:
-///   a particle left through the nozzle plate at its corner with the top side.
+///   a particle left through the nozzle plate at its corner with the top side; with p_b = 0.75
+///   Pa (two threads, 18 minutes) it stopped at 42.3 s, a particle at the far corner with the
+///   bottom side 10.6 % below rho0.
 ///
 /// The test prints the two errors apart. A_u^2 A_b is 0.661 K, and A_u A_b^2 is 4.66 nu
 /// whatever K is, so the jet's own K (the particle sum of u^2 at the stations) and an effective
