@@ -696,10 +696,10 @@ fn free_jet_matches_bickley() {
         .unwrap();
     eprintln!(
         "free-jet: near field 2-8 b against the second-order decay: J_inf = {:.3} U0^2 b, deviations {:+.3?}, \
-         the law at 10 b {:.3} (the run's K there {:.3})",
+         the law at the first station {:.3} (the run's K there {:.3})",
         j_inf_near / j0,
         measured.iter().map(|(x, j)| j_inf_near * ratio(j_inf_near, *x) / j - 1.0).collect::<Vec<_>>(),
-        j_inf_near * ratio(j_inf_near, 10.0 * b) / j0,
+        j_inf_near * ratio(j_inf_near, xs[0]) / j0,
         k_sum[0] / (n as f64 * j0)
     );
     let (ku, kb) = bickley(k_jet, nu, 1.0);
@@ -726,10 +726,10 @@ fn free_jet_matches_bickley() {
     eprintln!(
         "free-jet: second-order theory for J_inf = {:.3} U0^2 b (J {:.3} -> {:.3} U0^2 b over the stations; the run's K {:.3} -> {:.3}): \
          x0 = {:.2} b, exponents {:.4} and {:.4} (local, from the slot: {:.3?} at the first station, {:.3?} at the last)",
-        j_inf / (u0 * u0 * b),
-        j_inf * ratio(j_inf, xs[0]) / (u0 * u0 * b),
-        j_inf * ratio(j_inf, xs[xs.len() - 1]) / (u0 * u0 * b),
-        k_first / (u0 * u0 * b),
+        j_inf / j0,
+        j_inf * ratio(j_inf, xs[0]) / j0,
+        j_inf * ratio(j_inf, xs[xs.len() - 1]) / j0,
+        k_first / j0,
         k_sum[k_sum.len() - 1] / (n as f64 * u0 * u0 * b),
         theory[0].x0 / b,
         theory[0].n,
