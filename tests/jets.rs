@@ -545,6 +545,33 @@ fn free_jet_keeps_its_momentum() {
 ///   at 70-80 s, the amplitudes for the jet's K 0.94-0.96 and 1.09-1.12; the fluid beside the
 ///   jet still ran 2-4 mm/s downstream at 30 b. Far side alone: the far corner with a side
 ///   tore at 25 s (imposed from the start) and at 52 s (blended in after the head).
+/// - A nozzle plate of finite width, tried and not kept (branch `exp/plate-openings`: pressure
+///   zones with a span on a wall side as openings in it; the plate |y| < c, the left side open
+///   beyond). In an unbounded fluid it should restore the momentum: past the plate the
+///   entrainment flow comes from behind the nozzle, psi = A r^(1/3) sin((pi - theta) / 3), and
+///   the outer flow's share of the section's momentum, Q^2 cot(beta) / (6 x) with beta the
+///   phase of psi, is a third of the wall's (cot(2 pi / 3) against cot(5 pi / 6); checked by
+///   quadrature). In the box fluid left through the openings instead, mostly within 5 b of
+///   the plate's end, where an unbounded fluid's entrainment would bring about 16 cm^2/s in
+///   (t = 40-60 s unless stated; the nozzle passes 20 cm^2/s):
+///   - c = 1, 1.5 and 2.5 b at p_b = 1 Pa: out at 3.7, 5.3 and 3.1 cm^2/s (4.4, 7.4 and 3.7 at
+///     t = 20-30 s), K over 10-40 b 0.728, 0.737, 0.739 U0^2 b, exponents -0.524 and 0.954,
+///     -0.459 and 0.892, -0.415 and 0.778. (At c = 1 b a particle first crossed the wall line
+///     0.2 mm short of the opening, at 31.7 s; the openings take what crosses within dx / 2 of
+///     their ends.)
+///   - c = 1 b, t = 20-30 s, at p_b = 0.5, 1 and 2 Pa: +0.7, -4.4 and -9.3 cm^2/s through the
+///     openings, and J = 1.03, 0.84 and 0.75 U0^2 b at 10 b (Shepard-interpolated, 5 b each
+///     side). The outflow scales with p_b: the background pressure's pull out of the domain
+///     beside the strips drives it, not the jet.
+///   - c = 1 b over t = 40-60 s: at p_b = 0.75 Pa, in at 0.6 cm^2/s, K 0.879 U0^2 b, amplitudes
+///     0.924 and 1.045 (within 10 %) but exponents -0.425 and 0.749; at 0.5 Pa, K 0.939, J / J0
+///     1.00-1.08 over 1-8 b, amplitudes 0.993 and 0.980, exponents -0.407 and 0.775. So the
+///     plate brings the amplitudes for K = U0^2 b within reach, and not the exponents: K
+///     wanders along the jet (0.99 -> 0.90 -> 0.98 -> 0.90 at 0.5 Pa). And at these p_b the
+///     fluid tears more: the starting vortex's cores hold voids 28-40 mm in radius (t = 5-15 s;
+///     at 0.5 Pa one 78 mm in radius at 43 b, t = 30 s; 16-29 mm in the scene at 1 Pa), and at
+///     0.5 Pa the steady flow's largest empty circle is 8-13 mm in radius (5.8-6.4 mm at 0.75
+///     Pa, 4.7-6.3 mm in the scene: a disordered lattice's).
 ///
 /// Before the background pressure's pull beside the strips was balanced
 /// (`open_boundary::balance_background`), the box's far half sat about 0.15 Pa below its sides'
