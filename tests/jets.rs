@@ -571,7 +571,9 @@ fn free_jet_keeps_its_momentum() {
 ///     fluid tears more: the starting vortex's cores hold voids 28-40 mm in radius (t = 5-15 s;
 ///     at 0.5 Pa one 78 mm in radius at 43 b, t = 30 s; 16-29 mm in the scene at 1 Pa), and at
 ///     0.5 Pa the steady flow's largest empty circle is 8-13 mm in radius (5.8-6.4 mm at 0.75
-///     Pa, 4.7-6.3 mm in the scene: a disordered lattice's).
+///     Pa, 4.7-6.3 mm in the scene: a disordered lattice's). In the 70 b box at 0.75 Pa the run
+///     stopped at 29.7 s: a particle in the corner where the upper opening meets the top side
+///     went 11.1 % below rho0.
 ///
 /// Before the background pressure's pull beside the strips was balanced
 /// (`open_boundary::balance_background`), the box's far half sat about 0.15 Pa below its sides'
