@@ -551,9 +551,9 @@ fn free_jet_keeps_its_momentum() {
 ///   entrainment flow comes from behind the nozzle, psi = A r^(1/3) sin((pi - theta) / 3), and
 ///   the outer flow's share of the section's momentum, Q^2 cot(beta) / (6 x) with beta the
 ///   phase of psi, is a third of the wall's (cot(2 pi / 3) against cot(5 pi / 6); checked by
-///   quadrature). In the box fluid left through the openings instead, mostly within 5 b of
-///   the plate's end, where an unbounded fluid's entrainment would bring about 16 cm^2/s in
-///   (t = 40-60 s unless stated; the nozzle passes 20 cm^2/s):
+///   quadrature). In the box at p_b = 1 Pa fluid left through the openings instead, mostly
+///   within 5 b of the plate's end, where an unbounded fluid's entrainment would bring about
+///   16 cm^2/s in (for J = 0.9 U0^2 b; t = 40-60 s unless stated; the nozzle passes 20 cm^2/s):
 ///   - c = 1, 1.5 and 2.5 b at p_b = 1 Pa: out at 3.7, 5.3 and 3.1 cm^2/s (4.4, 7.4 and 3.7 at
 ///     t = 20-30 s), K over 10-40 b 0.728, 0.737, 0.739 U0^2 b, exponents -0.524 and 0.954,
 ///     -0.459 and 0.892, -0.415 and 0.778. (At c = 1 b a particle first crossed the wall line
