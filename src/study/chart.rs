@@ -107,9 +107,17 @@ fn tick_label(v: &f64) -> String {
     }
 }
 
-/// A log axis over `r` with 1-2-5 labels and a light line at every integer multiple.
+/// The labelled ticks of a log axis over `r`: 1-2-5 per decade, or every integer multiple
+/// where fewer than three 1-2-5 values fall inside (a range under a decade, as a study's dx
+/// from b/4 to b/6, would otherwise carry a single label).
+fn key_ticks(r: &std::ops::Range<f64>) -> Vec<f64> {
+    let coarse = ticks(r, false);
+    if coarse.len() >= 3 { coarse } else { ticks(r, true) }
+}
+
+/// A log axis over `r` with [`key_ticks`] labels and a light line at every integer multiple.
 fn log_axis(r: std::ops::Range<f64>) -> plotters::coord::combinators::WithKeyPoints<LogCoord<f64>> {
-    let (bold, light) = (ticks(&r, false), ticks(&r, true));
+    let (bold, light) = (key_ticks(&r), ticks(&r, true));
     r.log_scale().with_key_points(bold).with_light_points(light)
 }
 
@@ -126,6 +134,18 @@ fn register_font() {
 }
 
 const SIZE: (u32, u32) = (1000, 700);
+
+/// The error axis' description: the scene's measure.
+fn y_desc(labels: &Labels) -> String {
+    format!("error (-): {}", labels.measure)
+}
+
+/// Font size (px) of the axis descriptions: 17, or smaller, down to 11, so that `y_desc` fits
+/// the plot's height (about 590 px of the 700; this face averages 0.4 em a character).
+fn desc_size(y_desc: &str) -> u32 {
+    let fit = 590.0 / (0.4 * y_desc.chars().count() as f64);
+    fit.floor().clamp(11.0, 17.0) as u32
+}
 
 /// Series k's line: solid for even k, dashed for odd (a series that lies on another, as RK4 on
 /// the symplectic scheme in a steady flow, stays visible). (dash, gap) in pixels.
@@ -177,9 +197,9 @@ pub fn study_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Result<()> 
             chart
                 .configure_mesh()
                 .x_desc(labels.cost.as_str())
-                .y_desc(format!("error (-): {}", labels.measure))
+                .y_desc(y_desc(labels))
                 .label_style(("sans-serif", 16))
-                .axis_desc_style(("sans-serif", 17))
+                .axis_desc_style(("sans-serif", desc_size(&y_desc(labels))))
                 .x_label_formatter(&tick_label)
                 .y_label_formatter(&tick_label)
                 .draw()
@@ -246,9 +266,9 @@ pub fn convergence_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Resul
             chart
                 .configure_mesh()
                 .x_desc("particle spacing dx (m)")
-                .y_desc(format!("error (-): {}", labels.measure))
+                .y_desc(y_desc(labels))
                 .label_style(("sans-serif", 16))
-                .axis_desc_style(("sans-serif", 17))
+                .axis_desc_style(("sans-serif", desc_size(&y_desc(labels))))
                 .x_label_formatter(&tick_label)
                 .y_label_formatter(&tick_label)
                 .draw()
@@ -332,6 +352,21 @@ mod tests {
         assert_eq!(tick_label(&0.025), "0.025");
         assert_eq!(tick_label(&2e-5), "2e-5");
         assert_eq!(tick_label(&20.0), "20");
+        // The free jet's dx axis, b/6 to b/4 with log_range's margin: one 1-2-5 value inside.
+        let dx = log_range([0.02 / 6.0, 0.005].into_iter());
+        assert_eq!(ticks(&dx, false), vec![0.005]);
+        let keys: Vec<String> = key_ticks(&dx).iter().map(tick_label).collect();
+        assert_eq!(keys, ["0.003", "0.004", "0.005", "0.006", "0.007"]);
+        assert_eq!(key_ticks(&(0.15..30.0)), ticks(&(0.15..30.0), false));
+    }
+
+    #[test]
+    fn long_axis_descriptions_get_a_smaller_font() {
+        assert_eq!(desc_size("error (-): relative L2 error of u(y) vs the Poiseuille parabola"), 17);
+        // The dam break's measure, 123 characters: 590 / (0.4 * 123) = 11.99, floored to 11.
+        let dam = "error (-): largest relative surge-front error vs Martin & Moyce (1952), T = 0.84 to the wall, \
+                   after a fitted start-up delay";
+        assert_eq!(desc_size(dam), 11);
     }
 
     #[test]
