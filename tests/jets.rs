@@ -362,6 +362,15 @@ fn free_jet_keeps_its_momentum() {
 /// y_half = A_b (x - x0)^(2/3) within 10 % of Bickley's for K = U0^2 b and the scene's nu, with
 /// one fitted virtual origin x0.
 ///
+/// In short: the jet is Bickley's for the momentum flux it carries (amplitudes for its own K within
+/// 1-3 %, the effective viscosity the scene's), but that flux is 0.79 U0^2 b, not U0^2 b, and the
+/// fitted exponents miss Bickley's by 0.056 and 0.088 in the scene's window (t = 40-60 s) and move
+/// by 0.03-0.1 between windows. The first is the physics of a slot in a wall: the entrainment's
+/// suction on the plate (second-order theory, below: an exact solver gets amplitudes 0.83-0.85 and
+/// 1.08-1.10 at Re = 30). The second is the box: the background pressure's pull at its open sides
+/// drives flows of a few mm/s beside the jet, the size of its entrainment flow. Every box and
+/// setting tried is listed below with what it gave.
+///
 /// Not met yet (issue 3, open), hence ignored in CI. The scene as it stands (t = 40-60 s,
 /// 41 snapshots, 10-40 b; 960 s on two cores): x0 = -0.85 b, exponents -0.389 (fails) and
 /// 0.755 (fails), amplitudes 0.845 (fails) and 1.109 (fails) of Bickley's; the jet's K is

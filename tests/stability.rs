@@ -245,27 +245,36 @@ fn surface_height(s: &jetsph::sph::Snapshot, dx: f64, x0: f64, x1: f64) -> f64 {
 }
 
 /// (d) The vertical jet in the shallow tank (H = 0.2 m, U0 = 1 m/s, open ends at the
-/// hydrostatic pressure) for `n` jet transit times H / U0 = 0.2 s: no instability, the fluid
-/// particle count within 1 % of its start and the water level, the free surface's mean height
-/// over the whole tank, within 1 % of H at every 0.5 s. Also reported, not bounded: the mean
-/// level far from the jet (0.25 m <= |x| < 0.45 m, 12.5-22.5 b out, short of the ends'
-/// strips), which stands 1-2 % low under the surface currents (see below).
+/// hydrostatic pressure) for `n` flow-through times L / U0, the tank's length over the jet's
+/// speed (1 s; the open channel's is its length over its speed): no instability, mass booked
+/// exactly, the fluid particle count within 1 % of its start, and the water level, the free
+/// surface's mean height over the whole tank, within 1 % of H at every 0.5 s. Also reported,
+/// not bounded: the mean level far from the jet (0.25 m <= |x| < 0.45 m, 12.5-22.5 b out,
+/// short of the ends' strips), which stands 1-2 % low under the surface currents (see below),
+/// and the jet fluid's front (tracer >= 0.5) and when it first reaches the ends.
 fn tank_bottom_jet_long_run(n: f64) {
-    let t_end = format!("time.t_end={:?}", n * 0.2);
+    let sc0 = load("tank-bottom-jet", &[]);
+    let [x0, x1] = sc0.domain.x;
+    let jet = sc0.jet.as_ref().expect("the tank has a jet");
+    let flow_through = (x1 - x0) / jet.velocity;
+    let t_end = format!("time.t_end={:?}", n * flow_through);
     let sc = load("tank-bottom-jet", &[&t_end, "output.every=0.5", "output.snapshots=false"]);
-    let (dx, depth) = (sc.resolution.dx, 0.2);
-    let [x0, x1] = sc.domain.x;
-    // (t, surface height, far level)
+    let (dx, depth, xj) = (sc.resolution.dx, 0.2, jet.position);
+    // (t, surface height, far level, jet fluid's front |x - x_jet|)
     let mut levels = Vec::new();
     let rep = headless::run_observed(&sc, &RunOptions::default(), 0.5, &mut |s: &Solver| {
         let snap = s.snapshot();
-        levels.push((s.time(), surface_height(&snap, dx, x0, x1), mean_level(&snap, dx, 0.25, 0.45)));
+        let front = (0..snap.len())
+            .filter(|&i| snap.kind[i] == jetsph::sph::Kind::Fluid && snap.tracer[i] >= 0.5)
+            .map(|i| (snap.x[i] - xj).abs())
+            .fold(0.0, f64::max);
+        levels.push((s.time(), surface_height(&snap, dx, x0, x1), mean_level(&snap, dx, 0.25, 0.45), front));
         Ok(())
     })
     .expect("run");
     let n0 = rep.series[0].n_fluid as f64;
     let count_drift = rep.series.iter().map(|r| (r.n_fluid as f64 / n0 - 1.0).abs()).fold(0.0, f64::max);
-    let worst = |f: fn(&(f64, f64, f64)) -> f64| {
+    let worst = |f: fn(&(f64, f64, f64, f64)) -> f64| {
         levels
             .iter()
             .map(|l| (l.0, f(l) / depth))
@@ -274,19 +283,29 @@ fn tank_bottom_jet_long_run(n: f64) {
     };
     let (t_worst, level_worst) = worst(|l| l.1);
     let (t_far, far_worst) = worst(|l| l.2);
-    let counts: Vec<f64> = rep.series.iter().step_by(4).map(|r| r.n_fluid as f64 / n0).collect();
-    let lv: Vec<f64> = levels.iter().step_by(4).map(|l| l.1 / depth).collect();
-    let far: Vec<f64> = levels.iter().step_by(4).map(|l| l.2 / depth).collect();
+    let reach = (x1 - xj).min(xj - x0) - 2.0 * dx;
+    let arrival = levels.iter().find(|l| l.3 >= reach).map(|l| l.0);
+    let every = (5.0 * flow_through / 0.5).round().max(1.0) as usize;
+    let counts: Vec<f64> = rep.series.iter().step_by(every).map(|r| r.n_fluid as f64 / n0).collect();
+    let lv: Vec<f64> = levels.iter().step_by(every).map(|l| l.1 / depth).collect();
+    let far: Vec<f64> = levels.iter().step_by(every).map(|l| l.2 / depth).collect();
+    let fronts: Vec<f64> = levels.iter().take(13).map(|l| l.3).collect();
+    let s = &rep.summary;
+    let balance = s.mass_initial + s.mass_in - s.mass_out - s.mass_final;
     eprintln!(
-        "tank-bottom-jet, {n} transit times ({} s): {:?}; every 2 s: fluid count / start {counts:.4?} (worst drift \
-         {count_drift:.4}), surface height / H {lv:.4?} (worst {level_worst:.4} at t = {t_worst:.1} s), far level / H \
-         {far:.4?} (worst {far_worst:.4} at t = {t_far:.1} s); {} steps, {:.0} s wall",
-        n * 0.2,
-        rep.summary.message,
-        rep.summary.steps,
-        rep.summary.wall_time_s
+        "tank-bottom-jet, {n} flow-through times ({} s): {:?}; every {} s: fluid count / start {counts:.4?} (worst \
+         drift {count_drift:.4}), surface height / H {lv:.4?} (worst {level_worst:.4} at t = {t_worst:.1} s), far \
+         level / H {far:.4?} (worst {far_worst:.4} at t = {t_far:.1} s); jet fluid's front every 0.5 s to 6 s \
+         {fronts:.3?} m, at the ends ({reach:.3} m) first at {arrival:?} s; mass balance {balance:.2e} kg/m; \
+         {} steps, {:.0} s wall",
+        n * flow_through,
+        s.message,
+        5.0 * flow_through,
+        s.steps,
+        s.wall_time_s
     );
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
+    assert!(balance.abs() < 1e-9 * s.mass_initial, "mass balance {balance}");
     assert!(count_drift < 0.01, "fluid particle count drifted {count_drift}");
     assert!((level_worst - 1.0).abs() < 0.01, "water level {level_worst} H at t = {t_worst} s");
 }
@@ -304,9 +323,24 @@ fn shifting_leaves_buffers_alone() {
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
 }
 
-/// Fifty transit times (10 s; 15-40 min): run with
+/// Fifty flow-through times L / U0 (50 s; about an hour on two cores): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// Measured, with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
+/// FAILS as yet (issue 5): the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
+/// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
+/// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set
+/// output.every=0.1`, whose steps land on other output times) stopped the same way at 21.85 s
+/// at the right end, (0.4949, -0.0000) m. Its snapshots show why: the ends' pressure strips
+/// stack their particles (from 5 s on 8-19 pairs closer than dx / 2 at any time, and 40-80
+/// closer than 0.7 dx; a lattice has none), as fluid that leaves joins them where it crosses
+/// and refills need only dx / 2 of room. Two stacked strip particles 0.42 dx apart, at 2.0 and
+/// 2.6 mm above the bed, entered together with the inflow along the bed (0.18-0.28 m/s, the
+/// fluid there 400 Pa below hydrostatic), and their repulsion drove the lower one through the
+/// bed within 45 ms (v = -0.16 m/s). Up to the stop: the count within 0.54 % of its start, the
+/// level 0.9908-1.0000 H (worst at 14.5 s), the far level 0.983-0.985 H, mass booked to
+/// 2.6e-11 kg/m; the jet fluid's front (tracer >= 0.5) reaches the ends at 4.5 s.
+///
+/// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
+/// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
 /// booked exactly, the fluid count within 0.41 % of its start (0.9959-1.0014), the surface
 /// height 0.9927-1.0041 H, its worst at 7.0 s (1533 s wall on one thread beside another run).
 /// The level is the count's plus what the particles' spacing adds: 0.3 % below the count's
@@ -335,8 +369,8 @@ fn shifting_leaves_buffers_alone() {
 /// the bed. Also tried and not kept: the ends driving the level beside them to H, as a weir
 /// does (count 0.9920-1.0048, far level 0.986-0.992 H over 4-10 s).
 #[test]
-#[ignore = "50 transit times take 15-30 minutes"]
-fn tank_bottom_jet_fifty_transit_times() {
+#[ignore = "50 flow-through times take an hour or more"]
+fn tank_bottom_jet_fifty_flow_through_times() {
     tank_bottom_jet_long_run(50.0);
 }
 
