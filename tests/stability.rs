@@ -338,6 +338,14 @@ fn shifting_leaves_buffers_alone() {
 /// bed within 45 ms (v = -0.16 m/s). Up to the stop: the count within 0.54 % of its start, the
 /// level 0.9908-1.0000 H (worst at 14.5 s), the far level 0.983-0.985 H, mass booked to
 /// 2.6e-11 kg/m; the jet fluid's front (tracer >= 0.5) reaches the ends at 4.5 s.
+/// Tried, not kept (branch `exp/strip-spacing`): the strips keeping their particles 0.6 dx
+/// apart (a stacked one dropped, refills needing 0.6 dx of room). It stopped the same way at
+/// 22.93 s, (0.4950, -0.0000) m, and drained the tank, as dropped strip particles no longer
+/// enter: the count 0.9895 of its start by 10 s (its worst drift 1.44 %), the level 0.9853 H at 15.5
+/// s. So the stacking is not the whole cause. At the CLI run's stop the particle driven through
+/// stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is about 1950
+/// Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries pressure
+/// spikes of more than 1000 Pa, where the next try should look.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
