@@ -329,7 +329,7 @@ fn shifting_leaves_buffers_alone() {
 /// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
 /// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set
 /// output.every=0.1`, whose steps land on other output times) stopped the same way at 21.85 s
-/// at the right end, (0.4949, -0.0000) m. Its snapshots show why: the ends' pressure strips
+/// at the right end, (0.4949, -0.0000) m. Its snapshots show how: the ends' pressure strips
 /// stack their particles (from 5 s on 8-19 pairs closer than dx / 2 at any time, and 40-80
 /// closer than 0.7 dx; a lattice has none), as fluid that leaves joins them where it crosses
 /// and refills need only dx / 2 of room. Two stacked strip particles 0.42 dx apart, at 2.0 and
@@ -341,11 +341,11 @@ fn shifting_leaves_buffers_alone() {
 /// Tried, not kept (branch `exp/strip-spacing`): the strips keeping their particles 0.6 dx
 /// apart (a stacked one dropped, refills needing 0.6 dx of room). It stopped the same way at
 /// 22.93 s, (0.4950, -0.0000) m, and drained the tank, as dropped strip particles no longer
-/// enter: the count 0.9895 of its start by 10 s (its worst drift 1.44 %), the level 0.9853 H at 15.5
-/// s. So the stacking is not the whole cause. At the CLI run's stop the particle driven through
-/// stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is about 1950
-/// Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries pressure
-/// spikes of more than 1000 Pa, where the next try should look.
+/// enter: the count 0.9895 of its start by 10 s (its worst drift 1.44 %), the level 0.9853 H at
+/// 15.5 s. So the stacking is not the whole cause. At the CLI run's stop the particle driven
+/// through stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is
+/// about 1950 Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries
+/// pressure spikes of more than 1000 Pa, where the next try should look.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
