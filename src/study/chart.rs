@@ -186,6 +186,7 @@ pub fn study_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Result<()> 
             root.fill(&WHITE).map_err(e)?;
             let good: Vec<&Point> = points.iter().filter(|p| plottable(p)).collect();
             let xr = log_range(good.iter().map(|p| p.cost));
+            let desc = y_desc(labels);
             let yr = log_range(good.iter().map(|p| p.error));
             let mut chart = ChartBuilder::on(root)
                 .caption(format!("{}: error against cost", labels.title), ("sans-serif", 24))
@@ -197,9 +198,9 @@ pub fn study_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Result<()> 
             chart
                 .configure_mesh()
                 .x_desc(labels.cost.as_str())
-                .y_desc(y_desc(labels))
+                .y_desc(&desc)
                 .label_style(("sans-serif", 16))
-                .axis_desc_style(("sans-serif", desc_size(&y_desc(labels))))
+                .axis_desc_style(("sans-serif", desc_size(&desc)))
                 .x_label_formatter(&tick_label)
                 .y_label_formatter(&tick_label)
                 .draw()
@@ -255,6 +256,7 @@ pub fn convergence_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Resul
             root.fill(&WHITE).map_err(e)?;
             let good: Vec<&Point> = points.iter().filter(|p| plottable(p)).collect();
             let xr = log_range(good.iter().map(|p| p.dx));
+            let desc = y_desc(labels);
             let yr = log_range(good.iter().map(|p| p.error));
             let mut chart = ChartBuilder::on(root)
                 .caption(format!("{}: convergence in dx", labels.title), ("sans-serif", 24))
@@ -266,9 +268,9 @@ pub fn convergence_chart(dir: &Path, labels: &Labels, points: &[Point]) -> Resul
             chart
                 .configure_mesh()
                 .x_desc("particle spacing dx (m)")
-                .y_desc(y_desc(labels))
+                .y_desc(&desc)
                 .label_style(("sans-serif", 16))
-                .axis_desc_style(("sans-serif", desc_size(&y_desc(labels))))
+                .axis_desc_style(("sans-serif", desc_size(&desc)))
                 .x_label_formatter(&tick_label)
                 .y_label_formatter(&tick_label)
                 .draw()
