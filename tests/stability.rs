@@ -345,7 +345,27 @@ fn shifting_leaves_buffers_alone() {
 /// 15.5 s. So the stacking is not the whole cause. At the CLI run's stop the particle driven
 /// through stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is
 /// about 1950 Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries
-/// pressure spikes of more than 1000 Pa, where the next try should look.
+/// pressure spikes of more than 1000 Pa.
+/// Four more tries, each a CLI run of this test's output times (`--set time.t_end=50 --set
+/// output.every=0.5`), none kept, each stopped the same way, a fluid particle 0.4-4.2 mm inside
+/// an open end leaving through the bed:
+/// - the strips' lanes taking the fluid's velocity by a first-order fit, not a Shepard
+///   average, which is one-sided at the bed and ran 1.4 times the fluid's speed at 1.5 mm
+///   (`exp/strip-lane-fit`): 18.03 s, a strip particle entering with a stacked partner
+///   0.32 dx from it went 2.3 mm down in 30 ms;
+/// - a strip particle entering within dx / 2 of another dropped instead (6.6 % of those
+///   entering, mostly 5-10 cm up), the volume hold feeding their flux forward
+///   (`exp/entry-spacing`): 9.32 s; without the feed-forward the tank drained (count 0.9925
+///   at 12.5 s, level 0.9895 H at 10 s);
+/// - the bed's dummies under the strips free-slip (`exp/strip-bed-free-slip`): 13.27 s;
+/// - the strips' particles kept dx / 2 above the bed, as lanes left by fluid at 1.4-1.8 mm
+///   fed particles into the corner (`exp/strip-lane-clamp`): 12.92 s; fluid entering at
+///   2.5 mm sank to the bed, 480-600 Pa below hydrostatic.
+/// The common state in the last snapshot before each stop: fluid within a dx of the end at
+/// 1.3-2.1 mm above the bed (a lattice's first row is at 2.5 mm), from 120 Pa above to 600 Pa
+/// below hydrostatic, several of them moving down at 0.07-0.16 m/s. A run with the whole bed
+/// free-slip (`--set domain.bottom=free-slip`, 30 s) did not stop, so the no-slip bed inside
+/// the domain is where the next try should look.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
