@@ -361,6 +361,7 @@ fn shifting_leaves_buffers_alone() {
 /// - the strips' particles kept dx / 2 above the bed, as lanes left by fluid at 1.4-1.8 mm
 ///   fed particles into the corner (`exp/strip-lane-clamp`): 12.92 s; fluid entering at
 ///   2.5 mm sank to the bed, 480-600 Pa below hydrostatic.
+///
 /// The common state in the last snapshot before each stop: fluid within a dx of the end at
 /// 1.3-2.1 mm above the bed (a lattice's first row is at 2.5 mm), from 120 Pa above to 600 Pa
 /// below hydrostatic, several of them moving down at 0.07-0.16 m/s. A run with the whole bed
