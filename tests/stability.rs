@@ -346,8 +346,8 @@ fn shifting_leaves_buffers_alone() {
 /// through stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is
 /// about 1950 Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries
 /// pressure spikes of more than 1000 Pa.
-/// Four more tries, each a CLI run of this test's output times (`--set time.t_end=50 --set
-/// output.every=0.5`), none kept, each stopped the same way, a fluid particle 0.4-4.2 mm inside
+/// Five more tries, each a CLI run of this test's output times (`--set time.t_end=50 --set
+/// output.every=0.5`), none kept, each stopped the same way, a fluid particle 0.4-5.6 mm inside
 /// an open end leaving through the bed:
 /// - the strips' lanes taking the fluid's velocity by a first-order fit, not a Shepard
 ///   average, which is one-sided at the bed and ran 1.4 times the fluid's speed at 1.5 mm
@@ -360,13 +360,32 @@ fn shifting_leaves_buffers_alone() {
 /// - the bed's dummies under the strips free-slip (`exp/strip-bed-free-slip`): 13.27 s;
 /// - the strips' particles kept dx / 2 above the bed, as lanes left by fluid at 1.4-1.8 mm
 ///   fed particles into the corner (`exp/strip-lane-clamp`): 12.92 s; fluid entering at
-///   2.5 mm sank to the bed, 480-600 Pa below hydrostatic.
+///   2.5 mm sank to the bed, 480-600 Pa below hydrostatic;
+/// - the bed free-slip within 0.1 m of each end, under the strips too, no-slip between (a new
+///   `domain.slip_apron`, `exp/slip-apron`): 22.01 s at (0.4944, -0.0000) m. The particle
+///   that crossed had entered at 22.0 s, 2.2 mm above the bed and 0.54 dx from a strip
+///   particle, at rest vertically, and went 2.2 mm down in 14 ms (about 2 g); above it, 4-9 mm
+///   up, fluid stood 317-380 Pa over hydrostatic moving down at 0.09-0.14 m/s beside a particle
+///   740 Pa under it moving up, while the strips sat at hydrostatic.
 ///
 /// The common state in the last snapshot before each stop: fluid within a dx of the end at
 /// 1.3-2.1 mm above the bed (a lattice's first row is at 2.5 mm), from 120 Pa above to 600 Pa
-/// below hydrostatic, several of them moving down at 0.07-0.16 m/s. A run with the whole bed
-/// free-slip (`--set domain.bottom=free-slip`, 30 s) did not stop, so the no-slip bed inside
-/// the domain is where the next try should look.
+/// below hydrostatic, several of them moving down at 0.07-0.16 m/s.
+///
+/// With the whole bed free-slip (`--set domain.bottom=free-slip`) the run held to 50 s (3586 s
+/// wall on two threads, 2.02e6 particle-updates/s): the count 0.9961-1.0006 of its start, the
+/// level 0.9910-1.0037 H (0.9910 at 48.5 s; 0.991-0.997 H from 10 s on, no trend), the far level
+/// 0.977-1.005 H, mass booked to 9.1e-11 kg/m. That passes this test's bounds, but it is not
+/// the scene: the jet's momentum flux then fails its bound, 1.15 J0 at 5 b (tests/jets.rs).
+/// The apron, which kept the jet within it (0.97-1.07 J0), did not hold, so the no-slip bed at
+/// the corner is not the cause by itself. Averaged over the snapshots from 5 s to 21.5 s or
+/// the stop, the fluid within 1 cm of an end and 5 mm of the bed stood 2 Pa over hydrostatic
+/// with the whole bed free-slip, 39 Pa under with the apron, 51 and 99 Pa under on
+/// `exp/strip-lane-fit` and `exp/strip-lane-clamp`; the inflow within 5 cm of the ends and
+/// 1 cm of the bed was 0.14-0.15 m/s with the bed free-slip there (either way), 0.05-0.07 m/s
+/// with it no-slip. The corner's suction and its fluid's pressure scatter (380 Pa over to
+/// 740 Pa under hydrostatic at the apron's stop, the strips at hydrostatic) are where the next
+/// try should look.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
