@@ -79,13 +79,13 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 /// tau = 2000: 0.983, 0.965, 0.999, 1.004, 1.091, count 1.0008. With the whole bed free-slip
 /// (`domain.bottom=free-slip`, which holds the tank over 50 s, see tests/stability.rs) it FAILS
 /// at 5 b: 1.039, 0.978, 1.073, 1.074, 1.153, count 1.0002; with the bed free-slip only within
-/// 0.1 m of the open ends (`exp/slip-apron`): 0.975, 0.971, 0.999, 0.983, 1.073, count 1.0005. Before the volume relaxation:
-/// 0.994, 0.954, 1.010, 1.028, 1.096, count 1.0005 (123 s on two cores). Before the background
-/// pressure's pull beside the strips was balanced (`open_boundary::balance_background`) J was
-/// 1.000, 0.974, 1.008, 0.993, 1.063; the count was 0.999 with the open ends at the imposed
-/// level, radiating long waves, and 0.984 before they radiated. With the ends letting fluid in
-/// at their static pressure (before their total pressure) J was 0.970, 0.959, 1.028, 0.996,
-/// 1.040.
+/// 0.1 m of the open ends (`exp/slip-apron`): 0.975, 0.971, 0.999, 0.983, 1.073, count 1.0005.
+/// Before the volume relaxation: 0.994, 0.954, 1.010, 1.028, 1.096, count 1.0005 (123 s on
+/// two cores). Before the background pressure's pull beside the strips was balanced
+/// (`open_boundary::balance_background`) J was 1.000, 0.974, 1.008, 0.993, 1.063; the count
+/// was 0.999 with the open ends at the imposed level, radiating long waves, and 0.984
+/// before they radiated. With the ends letting fluid in at their static pressure (before
+/// their total pressure) J was 0.970, 0.959, 1.028, 0.996, 1.040.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);

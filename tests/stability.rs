@@ -380,13 +380,14 @@ fn shifting_leaves_buffers_alone() {
 /// The apron, which kept the jet within it (0.97-1.07 J0), did not hold, so the no-slip bed at
 /// the corner is not the cause by itself. Averaged over the snapshots from 9 s to 21.5 s or
 /// the stop, the fluid within 1 cm of an end and 5 mm of the bed stood 9 Pa over hydrostatic
-/// with the whole bed free-slip, and 37-179 Pa under it in each of the seven runs that stopped
-/// (56 with the apron, 37 for the scheme as it is); over 2-9 s this did not separate them (the
-/// free-slip bed's -25 Pa at 5-9 s among the others' -21 to -71), so this reading takes 20 s
-/// of simulation. The inflow within 5 cm of the ends and 1 cm of the bed was 0.14-0.15 m/s with
-/// the bed free-slip there (either way), 0.05-0.09 m/s with it no-slip. The corner's suction and its fluid's pressure scatter (380 Pa over to
-/// 740 Pa under hydrostatic at the apron's stop, the strips at hydrostatic) are where the next
-/// try should look.
+/// with the whole bed free-slip, and 37-179 Pa under it in each of the seven other runs read
+/// (six that stopped, 56 with the apron and 37 for the scheme as it is, and the entry-spacing
+/// run without its feed-forward, halted by hand at 12.5 s); over 2-9 s this did not separate
+/// them (the free-slip bed's -25 Pa at 5-9 s among the others' -21 to -71), so this reading
+/// takes 20 s of simulation. The inflow within 5 cm of the ends and 1 cm of the bed was
+/// 0.14-0.15 m/s with the bed free-slip there (either way), 0.05-0.09 m/s with it no-slip. The
+/// corner's suction and its fluid's pressure scatter (380 Pa over to 740 Pa under hydrostatic
+/// at the apron's stop, the strips at hydrostatic) are where the next try should look.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
