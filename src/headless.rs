@@ -104,6 +104,7 @@ pub fn run_observed(
             mass_jet: solver.mass_jet(),
             jet_velocity: solver.jet_velocity().unwrap_or(f64::NAN),
             jet_position: solver.jet_position().unwrap_or(f64::NAN),
+            wall_contacts: solver.wall_contacts(),
         };
         if let Some(o) = out.as_mut() {
             o.write_series_row(&row)?;
@@ -169,6 +170,7 @@ pub fn run_observed(
         mass_in: solver.mass_in(),
         mass_out: solver.mass_out(),
         mass_balance_error: mass_initial + solver.mass_in() - solver.mass_out() - tot.mass,
+        wall_contacts: solver.wall_contacts(),
         threads: rayon::current_num_threads(),
         dx: res.dx,
         h_over_dx: res.h_over_dx,

@@ -325,7 +325,23 @@ fn shifting_leaves_buffers_alone() {
 
 /// Fifty flow-through times L / U0 (50 s; about an hour on two cores): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS as yet (issue 5): the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
+/// FAILS as yet (issue 5), now at 49.38 s and on the level. With the walls' no-penetration
+/// condition held on the positions (`Solver::hold_off_walls`), the CLI run of this test's output
+/// times (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=50 --set
+/// output.every=0.5`, 3731 s wall, 1.91e6 particle-updates/s) went on through the crossing that
+/// stopped it at 23.49 s, below: the same particle sat on the bed for about 0.1 s, 1100 Pa below
+/// hydrostatic and sliding in at 0.27 m/s, then lifted off (1040 contacts by 24 s, 1428 in all,
+/// in bursts at 23.5-24, 29.5, 35 and 45-46.5 s). It stopped at 49.38 s in tension: fluid
+/// particle 76888 at (-0.4992, 0.1135) m at -10.2 % density, a strip particle 0.38 s before at
+/// (-0.5097, 0.1127) m moving out at 0.023 m/s near the height where the end's flow turns (out
+/// above, in below). So did a run with the bed no-slip only within 0.1 m of the slot, free-slip
+/// beyond (`exp/slip-apron` at `domain.slip_apron = 0.4`, without this condition): at 4.57 s,
+/// 4 cm up at the right end, just in from its strip. Up to there the count
+/// held at 0.9946-1.0014 of its start and the far level at 0.9822-1.0059 H, mass booked to
+/// 1.8e-11 kg/m, but the level reached 0.9896 H at 27.5 s, 0.04 % past its bound (0.9896-0.9952
+/// H over 10-49 s, 0.9901-0.9910 at 27-30.5 s; the run without the condition had 0.9908 at
+/// 14.5 s).
+/// Before that condition the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
 /// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
 /// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set
 /// output.every=0.1`, whose steps land on other output times) stopped the same way at 21.85 s
@@ -387,7 +403,11 @@ fn shifting_leaves_buffers_alone() {
 /// takes 20 s of simulation. The inflow within 5 cm of the ends and 1 cm of the bed was
 /// 0.14-0.15 m/s with the bed free-slip there (either way), 0.05-0.09 m/s with it no-slip. The
 /// corner's suction and its fluid's pressure scatter (380 Pa over to 740 Pa under hydrostatic
-/// at the apron's stop, the strips at hydrostatic) are where the next try should look.
+/// at the apron's stop, the strips at hydrostatic) set the scene for the crossing; a trace of
+/// the run as it is, every 10 steps over 23.49-23.51 s, showed the crossing itself: particle
+/// 42564 went down through the bed at a steady 0.15-0.18 m/s (density 1004.7-1005.4 kg/m^3)
+/// from the wall line to its first row of dummies, unresisted, which the no-penetration
+/// condition above now stops.
 ///
 /// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
 /// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass

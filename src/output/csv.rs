@@ -41,6 +41,7 @@ pub(super) fn write_series_row<W: Write>(w: &mut W, r: &SeriesRow) -> io::Result
         w.write_all(b",")?;
         write_f64(w, x)?;
     }
+    write!(w, ",{}", r.wall_contacts)?;
     w.write_all(b"\n")
 }
 

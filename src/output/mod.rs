@@ -36,7 +36,7 @@ pub use summary::Summary;
 /// Header line of `series.csv`, in the field order of [`SeriesRow`].
 pub const SERIES_HEADER: &str = "t,dt,steps,n_fluid,kinetic_energy,mass_in,mass_out,\
                                  max_abs_density_error,mass_total,c0,max_speed,created,deleted,\
-                                 mass_jet,jet_velocity,jet_position";
+                                 mass_jet,jet_velocity,jet_position,wall_contacts";
 
 /// Header line of every snapshot CSV file.
 pub const SNAPSHOT_HEADER: &str = "id,kind,x,y,u,v,p,rho,tracer";
@@ -78,6 +78,9 @@ pub struct SeriesRow {
     /// The nozzle's velocity set-point (m/s) and slot centre (m); NaN without a nozzle.
     pub jet_velocity: f64,
     pub jet_position: f64,
+    /// Fluid particles put back on a wall line so far, once a step each (the walls'
+    /// no-penetration condition, `Solver::hold_off_walls`): 0 where the dummies alone held.
+    pub wall_contacts: u64,
 }
 
 /// An output folder being written by a run. Creating it makes the folders; each method

@@ -37,6 +37,9 @@ pub struct Summary {
     /// Mass not accounted for by the flows, as the solver defines it (typically
     /// |final - initial - in + out| / initial).
     pub mass_balance_error: f64,
+    /// Fluid particles put back on a wall line over the run, once a step each (the walls'
+    /// no-penetration condition); 0 where the dummy particles alone kept the fluid out.
+    pub wall_contacts: u64,
     /// Worker threads used.
     pub threads: usize,
     /// Initial particle spacing (m).

@@ -39,6 +39,7 @@ fn row(t: f64) -> SeriesRow {
         mass_jet: 0.5,
         jet_velocity: 0.3,
         jet_position: f64::NAN,
+        wall_contacts: 2,
     }
 }
 
@@ -311,10 +312,10 @@ fn series_has_header_and_is_flushed_per_row() {
     assert_eq!(
         lines[0],
         "t,dt,steps,n_fluid,kinetic_energy,mass_in,mass_out,max_abs_density_error,mass_total,c0,max_speed,\
-         created,deleted,mass_jet,jet_velocity,jet_position"
+         created,deleted,mass_jet,jet_velocity,jet_position,wall_contacts"
     );
-    assert_eq!(lines[1], "0,0.00001,10,3,0.5,1,0.25,0.01,2,30,3,7,5,0.5,0.3,NaN");
-    assert_eq!(lines[2], "0.5,0.00001,10,3,0.5,1,0.25,0.01,2,30,NaN,7,5,0.5,0.3,NaN");
+    assert_eq!(lines[1], "0,0.00001,10,3,0.5,1,0.25,0.01,2,30,3,7,5,0.5,0.3,NaN,2");
+    assert_eq!(lines[2], "0.5,0.00001,10,3,0.5,1,0.25,0.01,2,30,NaN,7,5,0.5,0.3,NaN,2");
     assert_eq!(lines.len(), 3);
 }
 
@@ -334,6 +335,7 @@ fn summary() -> Summary {
         mass_in: 1.0,
         mass_out: 0.5,
         mass_balance_error: f64::INFINITY,
+        wall_contacts: 3,
         threads: 16,
         dx: 0.01,
         h_over_dx: 1.3,
@@ -365,6 +367,7 @@ fn summary_json_parses_with_all_fields() {
         "mass_in",
         "mass_out",
         "mass_balance_error",
+        "wall_contacts",
         "threads",
         "dx",
         "h_over_dx",
@@ -376,6 +379,7 @@ fn summary_json_parses_with_all_fields() {
     }
     assert_eq!(obj["status"], "unstable");
     assert_eq!(obj["steps"], 1000);
+    assert_eq!(obj["wall_contacts"], 3);
     assert_eq!(obj["h_over_dx"], 1.3);
     assert!(obj["mass_final"].is_null() && obj["mass_balance_error"].is_null());
     assert!(!tmp.path().join("summary.json.tmp").exists());

@@ -97,6 +97,8 @@ pub struct Solver {
     mass_jet: f64,
     created: u64,
     deleted: u64,
+    /// Fluid particles put back on a wall line (see [`Solver::hold_off_walls`]).
+    wall_contacts: u64,
     work: Work,
     // Scratch, reused every step.
     aux: Vec<[f64; 4]>,
@@ -169,6 +171,7 @@ impl Solver {
             mass_jet: 0.0,
             created: 0,
             deleted: 0,
+            wall_contacts: 0,
             work: Work::default(),
             aux: Vec::new(),
             vol: Vec::new(),
@@ -273,6 +276,10 @@ impl Solver {
     }
     pub fn deleted(&self) -> u64 {
         self.deleted
+    }
+    /// Fluid particles put back on a wall line so far, counted once a step each.
+    pub fn wall_contacts(&self) -> u64 {
+        self.wall_contacts
     }
 
     pub fn snapshot(&self) -> Snapshot {
@@ -548,6 +555,7 @@ impl Solver {
         if !self.keeps_lists() {
             self.wrap_positions();
         }
+        self.wall_contacts += self.hold_off_walls();
         self.last_reach = reach(dt);
         self.work.time_integrate += int_time;
         self.t += dt;
@@ -607,6 +615,37 @@ impl Solver {
             *x = ax.wrap(*x);
             *y = ay.wrap(*y);
         });
+    }
+
+    /// The walls' no-penetration condition, u . n >= 0 on the wall line, held on the
+    /// positions: a fluid particle that a step carried past a wall line is put back on it and
+    /// loses its velocity into the wall (an inelastic contact; its tangential velocity is kept).
+    /// Returns how many were. The dummy particles' pressure, extrapolated from the fluid, resists
+    /// a particle only as far as its neighbours are denser: in `tank-bottom-jet` one that had
+    /// just entered from an open end's strip went on through the bed at a steady 0.16 m/s
+    /// (density 1005 kg/m^3, 900 Pa below hydrostatic, compressed by the bed and expanded by
+    /// the strip's particles at rest behind it) and passed between two dummies of its first row.
+    fn hold_off_walls(&mut self) -> u64 {
+        let [x0, x1, y0, y1] = self.model.walls;
+        let p = &mut self.parts;
+        (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &p.kind)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|(x, y, u, v, k)| {
+                if *k != Kind::Fluid || (*x >= x0 && *x <= x1 && *y >= y0 && *y <= y1) {
+                    return 0;
+                }
+                let (cx, cy) = (x.clamp(x0, x1), y.clamp(y0, y1));
+                if cx != *x {
+                    *u = if cx == x0 { u.max(0.0) } else { u.min(0.0) };
+                }
+                if cy != *y {
+                    *v = if cy == y0 { v.max(0.0) } else { v.min(0.0) };
+                }
+                (*x, *y) = (cx, cy);
+                1
+            })
+            .sum()
     }
 
     /// Moves every fluid particle to `f(s0, ds/dt)`, from its saved state and the current
@@ -1007,5 +1046,65 @@ impl Solver {
             return Err(Instability { t: self.t, step: self.step, what });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fluid particle a step carried past a wall line is put back on it with its velocity
+    /// into the wall taken off and its velocity along it kept; one inside is left alone. A
+    /// side without a wall (the open air over a free surface) holds nothing back, and there a
+    /// particle beyond the line has escaped, for the stability check to report.
+    #[test]
+    fn walls_hold_fluid_off_their_lines_and_open_air_does_not() {
+        let sc = crate::scene::load("hydrostatic", &[]).unwrap().scene;
+        let mut s = Solver::new(&sc);
+        s.step(f64::INFINITY).unwrap();
+        let fluid: Vec<usize> = (0..s.parts.len()).filter(|&i| s.parts.kind[i] == Kind::Fluid).collect();
+        let (a, b, c) = (fluid[0], fluid[1], fluid[2]);
+        let dx = sc.resolution.dx;
+        let state = |s: &Solver, i: usize| [s.parts.x[i], s.parts.y[i], s.parts.u[i], s.parts.v[i]];
+        let c0 = state(&s, c);
+        // Into the bed, and sideways; into the left wall at its corner with the bed.
+        (s.parts.y[a], s.parts.u[a], s.parts.v[a]) = (-0.1 * dx, 0.3, -0.2);
+        (s.parts.x[b], s.parts.y[b], s.parts.u[b], s.parts.v[b]) = (-0.2 * dx, -0.1 * dx, -0.5, 0.1);
+        assert_eq!(s.hold_off_walls(), 2);
+        assert_eq!(s.wall_contacts(), 0, "counted by the step that calls it");
+        assert_eq!(state(&s, a)[1..], [0.0, 0.3, 0.0]);
+        assert_eq!(state(&s, b), [0.0, 0.0, 0.0, 0.1]);
+        assert_eq!(state(&s, c), c0, "inside: untouched");
+        assert_eq!(s.hold_off_walls(), 0, "on the line is inside");
+
+        // Above the open air's line: not held, and reported as gone.
+        let top = sc.domain.y[1] + 0.01 * dx;
+        (s.parts.y[c], s.parts.v[c]) = (top, 1.0);
+        s.built_at = (0..s.parts.len()).map(|i| [s.parts.x[i], s.parts.y[i]]).collect();
+        assert_eq!(s.hold_off_walls(), 0);
+        assert_eq!(s.parts.y[c], top);
+        let e = s.check(None).unwrap_err();
+        assert!(e.what.contains("left the domain through its top side"), "{}", e.what);
+    }
+
+    /// A still tank needs no contact over its first acoustic crossings; a particle driven at
+    /// the bed at 1 m/s from 0.01 dx above it is held off it by the next step, and counted.
+    #[test]
+    fn a_still_tank_needs_no_contact_and_one_driven_at_the_bed_gets_one() {
+        let sc = crate::scene::load("hydrostatic", &[]).unwrap().scene;
+        let mut s = Solver::new(&sc);
+        s.run_to(0.2).unwrap();
+        assert_eq!(s.wall_contacts(), 0);
+        let i = (0..s.parts.len())
+            .filter(|&i| s.parts.kind[i] == Kind::Fluid)
+            .min_by(|&a, &b| s.parts.y[a].total_cmp(&s.parts.y[b]));
+        let i = i.unwrap();
+        let id = s.parts.id[i];
+        // Moved this far, the step rebuilds its lists (and may reorder the particles).
+        (s.parts.y[i], s.parts.v[i]) = (0.01 * s.dx, -1.0);
+        s.step(f64::INFINITY).unwrap();
+        assert_eq!(s.wall_contacts(), 1);
+        let i = s.parts.id.iter().position(|&j| j == id).unwrap();
+        assert!(s.parts.y[i] == 0.0 && s.parts.v[i] == 0.0, "{} {}", s.parts.y[i], s.parts.v[i]);
     }
 }
