@@ -334,13 +334,26 @@ fn shifting_leaves_buffers_alone() {
 /// in bursts at 23.5-24, 29.5, 35 and 45-46.5 s). It stopped at 49.38 s in tension: fluid
 /// particle 76888 at (-0.4992, 0.1135) m at -10.2 % density, a strip particle 0.38 s before at
 /// (-0.5097, 0.1127) m moving out at 0.023 m/s near the height where the end's flow turns (out
-/// above, in below). So did a run with the bed no-slip only within 0.1 m of the slot, free-slip
-/// beyond (`exp/slip-apron` at `domain.slip_apron = 0.4`, without this condition): at 4.57 s,
-/// 4 cm up at the right end, just in from its strip. Up to there the count
-/// held at 0.9946-1.0014 of its start and the far level at 0.9822-1.0059 H, mass booked to
-/// 1.8e-11 kg/m, but the level reached 0.9896 H at 27.5 s, 0.04 % past its bound (0.9896-0.9952
-/// H over 10-49 s, 0.9901-0.9910 at 27-30.5 s; the run without the condition had 0.9908 at
-/// 14.5 s).
+/// above, in below). Up to there the count held at 0.9946-1.0014 of its start and the far level
+/// at 0.9822-1.0059 H, mass booked to 1.8e-11 kg/m, but the level reached 0.9896 H at 27.5 s,
+/// 0.04 % past its bound (0.9896-0.9952 H over 10-49 s, 0.9901-0.9910 at 27-30.5 s; the run
+/// without the condition had 0.9908 at 14.5 s).
+/// The same stop, in tension just in from a strip, came at 4.57 s with the bed no-slip only
+/// within 0.1 m of the slot, free-slip beyond (a branch since lost, `exp/slip-apron` at
+/// `domain.slip_apron = 0.4`; rebuilt as a throwaway patch, it stopped on the same step, 4 cm
+/// up at the right end). Traced every 5 steps: strip particle 12294 crossed into the fluid at
+/// 0.11 m/s with two strip particles 0.48 and 0.51 dx from it; in the next 20 steps (2.2 ms)
+/// its speed doubled every 5, to 0.24, 0.45, 0.98 and 2.05 m/s into the fluid, as its density
+/// fell from 1007.9 to 1005.6, 990.9, 963.0 and 914.6 kg/m^3 (p = -1781 Pa at 0.45 m/s): a
+/// runaway. The close pair behind it gave the first kick; once it is in tension the tensile
+/// switch makes each of its pairs repulsive, p_b - p_a, growing as p_a falls, and the strip's
+/// particles, moved by their lanes and not by that force, push it on away from them, which
+/// stretches it further. With the switch left out of pairs with buffer particles (p_a + p_b
+/// there, which pulls a particle in tension back) that run passed 4.57 s and held to 8 s
+/// (density within 1.4 %, count 0.9983-1.0008), but it had parted from the traced run before
+/// 4.5 s, so this shows that the switch acts there, not yet that it is the cure. Tried, not
+/// kept: the free jet's sides see tension beside their strips all the time, and its measured
+/// numbers would need redoing.
 /// Before that condition the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
 /// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
 /// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set
