@@ -73,9 +73,12 @@ fn assert_keeps_momentum(case: &str, r: &JetRun, bound: f64) {
 }
 
 /// The vertical jet from the bed, over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 0.980, 0.980, 1.001, 0.985, 1.096 at 1-5 b; mass flux 1.011 rho0 U0 b
-/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0011 of the window's
-/// start at its end (with the scene's volume relaxation, tau = 1000 h / c0). With the default
+/// Measured: J / J0 = 1.010, 0.988, 0.991, 0.992, 1.072 at 1-5 b; mass flux 1.011 rho0 U0 b
+/// (the buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0005 of the window's
+/// start at its end (250 s for both tank tests on one thread beside a long run). Before the
+/// tensile switch was left out of pairs with the open ends' strip particles and the ends' volume
+/// hold had its integral part: 0.980, 0.980, 1.001, 0.985, 1.096, count 1.0011 (with the
+/// scene's volume relaxation, tau = 1000 h / c0). With the default
 /// tau = 2000: 0.983, 0.965, 0.999, 1.004, 1.091, count 1.0008. With the whole bed free-slip
 /// (`domain.bottom=free-slip`, which holds the tank over 50 s, see tests/stability.rs) it FAILS
 /// at 5 b: 1.039, 0.978, 1.073, 1.074, 1.153, count 1.0002; with the bed free-slip only within
@@ -95,12 +98,15 @@ fn tank_bottom_jet_keeps_its_momentum() {
 }
 
 /// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.094, 1.081 with the scene's volume relaxation, tau = 1000 h / c0
-/// (1.085, 1.042 at the default 2000; 1.092, 1.085 before the volume relaxation; 1.084, 1.046
-/// before the background pressure's pull beside the strips was balanced); mass flux 1.000
-/// rho0 U0 b; fluid count 0.9992 (0.9991 at tau = 2000, 1.0004 before the relaxation; 1.036,
-/// 1.015 and 0.997 with the open ends at the imposed level instead of holding their discharge);
-/// 136 s on two cores.
+/// Measured: J / J0 = 1.083, 1.076; mass flux 1.000 rho0 U0 b; fluid count 1.0000 (with the
+/// open ends' volume hold's integral part and no tensile switch against their strips). The
+/// hold's integral part alone gave 1.084, 1.078; the switch also left out of pairs with the
+/// nozzle's inflow particles, which sit in the water here, 1.093, 1.111, failing at 2 b.
+/// Before both: 1.094, 1.081 with the scene's volume relaxation, tau = 1000 h / c0 (1.085,
+/// 1.042 at the default 2000; 1.092, 1.085 before the volume relaxation; 1.084, 1.046 before
+/// the background pressure's pull beside the strips was balanced); fluid count 0.9992 (0.9991
+/// at tau = 2000, 1.0004 before the relaxation; 1.036, 1.015 and 0.997 with the open ends at
+/// the imposed level instead of holding their discharge); 136 s on two cores.
 /// Further down J is not the jet's conserved quantity: it rises to 1.19, 1.31, 1.39 J0 at 3, 4,
 /// 5 b (192 states; 1.17 and 1.44 at 3 and 5 b with the open ends at a fixed level), while the
 /// jet, drawing on the water beside a nozzle that has no walls, pulls the surface down around

@@ -325,11 +325,27 @@ fn shifting_leaves_buffers_alone() {
 
 /// Fifty flow-through times L / U0 (50 s; about an hour on two cores): run with
 /// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// FAILS as yet (issue 5), now at 49.38 s and on the level. With the walls' no-penetration
-/// condition held on the positions (`Solver::hold_off_walls`), the CLI run of this test's output
-/// times (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=50 --set
-/// output.every=0.5`, 3731 s wall, 1.91e6 particle-updates/s) went on through the crossing that
-/// stopped it at 23.49 s, below: the same particle sat on the bed for about 0.1 s, 1100 Pa below
+/// Measured, in the CLI run of this test's output times (`jetsph tank-bottom-jet --no-window
+/// --threads 2 --set time.t_end=50 --set output.every=0.5`, 3313 s wall, 2.18e6
+/// particle-updates/s, 0.015 simulated s per wall s): stable to 50 s, mass booked to 6.3e-11
+/// kg/m, the count 0.9959-1.0023 of its start (worst drift 0.41 %, at 10 s), the level
+/// 0.9919-1.0033 H (worst at 38 s; 0.992-0.998 H from 5 s on, no trend), the far level
+/// 0.981-1.006 H (0.985-0.996 from 10 s on). The walls held fluid off the bed 58464 times
+/// (`wall_contacts`), in bursts from 23 s on (up to 7519 in half a second at 42 s), near the
+/// ends: of the fluid standing lower than 1.2 mm in the 101 snapshots (a lattice's first row is
+/// at 2.5 mm), 154 particles, all lay within 6 cm of an end, 120 of them at the left one.
+/// Two changes at the ends got it there. The tensile switch is left out of pairs with the
+/// strips' particles (`tensile_at_outflow` in `equations::Model`), which took away the runaway
+/// traced below. And the ends' volume hold has an integral part
+/// (`open_boundary::VOLUME_INTEGRAL_TIME`): on its proportional part alone the count sat 0.35 %
+/// low from 5 s on (0.9955-0.9980), and the level, 0.4-0.8 % under the count's, with it.
+/// With the switch also left out of pairs with inflow particles, a run stopped by hand at 17 s
+/// had the count at 0.9959-1.0011 and the level at 0.9930-1.0033 H; that form was not kept, as
+/// it moves tank-top-jet's momentum flux past its bound (tests/jets.rs).
+/// Before these two changes the run FAILED, at 49.38 s and on the level. With the walls'
+/// no-penetration condition held on the positions (`Solver::hold_off_walls`), the same command
+/// (3731 s wall, 1.91e6 particle-updates/s) went on through the crossing that stopped it at
+/// 23.49 s, below: the same particle sat on the bed for about 0.1 s, 1100 Pa below
 /// hydrostatic and sliding in at 0.27 m/s, then lifted off (1040 contacts by 24 s, 1428 in all,
 /// in bursts at 23.5-24, 29.5, 35 and 45-46.5 s). It stopped at 49.38 s in tension: fluid
 /// particle 76888 at (-0.4992, 0.1135) m at -10.2 % density, a strip particle 0.38 s before at
@@ -350,10 +366,9 @@ fn shifting_leaves_buffers_alone() {
 /// particles, moved by their lanes and not by that force, push it on away from them, which
 /// stretches it further. With the switch left out of pairs with buffer particles (p_a + p_b
 /// there, which pulls a particle in tension back) that run passed 4.57 s and held to 8 s
-/// (density within 1.4 %, count 0.9983-1.0008), but it had parted from the traced run before
-/// 4.5 s, so this shows that the switch acts there, not yet that it is the cure. Tried, not
-/// kept: the free jet's sides see tension beside their strips all the time, and its measured
-/// numbers would need redoing.
+/// (density within 1.4 %, count 0.9983-1.0008). Left out so everywhere, the free jet stopped
+/// at 13.92 s, fluid at its outlet on the axis at -10.2 % density, drawn into the strip by
+/// p_a + p_b: hence only in tanks, and only against outflow particles.
 /// Before that condition the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
 /// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
 /// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set

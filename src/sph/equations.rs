@@ -71,6 +71,9 @@ pub struct Model {
     pub diffusion_coef: f64,
     pub diffusion: DensityDiffusion,
     pub tensile_switch: bool,
+    /// Whether the switch also acts in pairs with outflow particles: not where pressure strips
+    /// sit under a free surface, a tank's open ends (see the pressure term of [`rates`]).
+    pub tensile_at_outflow: bool,
     pub gravity: [f64; 2],
     /// The wall lines [x_min, x_max, y_min, y_max] of the fluid box (infinite where a side
     /// is not a wall), across which wall particles mirror.
@@ -304,8 +307,16 @@ fn rates_impl(
             // near walls and held a jet down on the bed it issued from; added one way it
             // rectified the bed's velocity noise into lift.
             let pb = parts.p[b] + pbg;
+            // In a tank (pressure strips under a free surface) the tensile switch is left out
+            // of pairs with outflow particles: a strip's particles are moved by their lanes,
+            // not by this force, so against them p_b - p_a pushed a particle in tension on and
+            // away, stretching it further (a strip particle entering tank-bottom-jet's fluid
+            // went from 0.11 to 2.05 m/s and -8.5 % density in 2.2 ms). Elsewhere it stays: in
+            // the free jet p_a + p_b against its outlet drew fluid in tension into the strip
+            // (-10.2 % density at 13.9 s).
+            let switch_b = tensile && (kb != Kind::Outflow || m.tensile_at_outflow);
             let pab = if fluid_b {
-                pressure_pair(pa, pb, tensile)
+                pressure_pair(pa, pb, switch_b)
             } else {
                 let (mx, my) = walls::mirror(m.walls, x[b], y[b]);
                 let (nx, ny) = (mx - x[b], my - y[b]);
@@ -452,6 +463,39 @@ simd_dispatch!(
 mod tests {
     use super::*;
 
+    /// A still, wall-less model on a lattice of spacing dx: laminar viscosity, no density
+    /// diffusion, no volume relaxation, the tensile switch on everywhere.
+    fn lattice_model(kernel: Kernel, rho0: f64, c0: f64, dx: f64) -> Model {
+        Model {
+            kernel,
+            rho0,
+            c0,
+            viscosity: Viscosity::Laminar { nu: 1e-3 },
+            diffusion_coef: 0.0,
+            diffusion: DensityDiffusion::None,
+            tensile_switch: true,
+            tensile_at_outflow: true,
+            gravity: [0.0; 2],
+            walls: [f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY],
+            p_background: 0.0,
+            volume_rate: 0.0,
+            lattice_shepard: kernel.lattice_shepard(dx),
+        }
+    }
+
+    /// A neighbour grid over [0, side]^2 with a margin, `parts` sorted into it.
+    fn sorted_grid(parts: &mut Particles, kernel: Kernel, side: f64) -> CellGrid {
+        use super::super::neighbours::Axis;
+        use super::super::particles::PermuteScratch;
+        let axis = || Axis::new(-1.0, side + 1.0, kernel.support(), false);
+        let mut grid = CellGrid::new(axis(), axis());
+        grid.set_range(kernel.support());
+        let order = grid.sort(&parts.x, &parts.y).to_vec();
+        parts.permute(&order, &mut PermuteScratch::default());
+        grid.build_lists(&parts.x, &parts.y);
+        grid
+    }
+
     #[test]
     fn equation_of_state_round_trips() {
         let p = pressure(1003.0, 1000.0, 20.0);
@@ -497,8 +541,7 @@ mod tests {
     /// nothing (the fluid is still and uniform).
     #[test]
     fn crowded_lattice_gains_density_at_its_volume_error() {
-        use super::super::neighbours::Axis;
-        use super::super::particles::{ParticleInit, PermuteScratch};
+        use super::super::particles::ParticleInit;
         let (dx, rho0, c0, hdx, n) = (1.0, 1000.0, 10.0, 1.33, 15);
         let spacing = 0.98 * dx;
         let mut parts = Particles::default();
@@ -511,25 +554,12 @@ mod tests {
         let kernel = Kernel::new(hdx * dx);
         let tau = 0.5;
         let m = Model {
-            kernel,
-            rho0,
-            c0,
-            viscosity: Viscosity::Laminar { nu: 1e-3 },
             diffusion_coef: 0.1 * hdx * dx * c0,
             diffusion: DensityDiffusion::Antuono,
-            tensile_switch: true,
-            gravity: [0.0; 2],
-            walls: [f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY],
-            p_background: 0.0,
             volume_rate: 1.0 / tau,
-            lattice_shepard: kernel.lattice_shepard(dx),
+            ..lattice_model(kernel, rho0, c0, dx)
         };
-        let axis = || Axis::new(-1.0, n as f64 * spacing + 1.0, kernel.support(), false);
-        let mut grid = CellGrid::new(axis(), axis());
-        grid.set_range(kernel.support());
-        let order = grid.sort(&parts.x, &parts.y).to_vec();
-        parts.permute(&order, &mut PermuteScratch::default());
-        grid.build_lists(&parts.x, &parts.y);
+        let grid = sorted_grid(&mut parts, kernel, n as f64 * spacing);
         let (mut vol, mut aux, mut out) = (Vec::new(), Vec::new(), Vec::new());
         volumes(&m, &parts, &mut vol);
         gradients_and_walls(&m, &parts, &vol, &grid, &mut aux);
@@ -546,6 +576,39 @@ mod tests {
         // A corner particle's support is truncated: no deficit is read into it.
         let corner = (0..parts.len()).find(|&i| parts.x[i] == 0.0 && parts.y[i] == 0.0).unwrap();
         assert_eq!(aux[corner][3], 0.0);
+    }
+
+    /// Fluid in tension (p = -100 Pa) beside an outflow strip at +50 Pa: with the switch on
+    /// in pairs with outflow particles the fluid particle next to the strip is pushed away from
+    /// it (p_b - p_a = 150 Pa), without it drawn in (p_a + p_b = -50 Pa), its pairs with the
+    /// uniform fluid adding nothing either way (p_b - p_a = 0).
+    #[test]
+    fn tensile_switch_at_outflow_pushes_off_or_draws_in() {
+        use super::super::particles::ParticleInit;
+        let (dx, rho0, c0, hdx, n) = (1.0, 1000.0, 10.0, 1.33, 15);
+        let kernel = Kernel::new(hdx * dx);
+        let mut parts = Particles::default();
+        for i in 0..n {
+            for j in 0..n {
+                let (kind, p) = if i >= 10 { (Kind::Outflow, 50.0) } else { (Kind::Fluid, -100.0) };
+                let (x, y) = (i as f64 * dx, j as f64 * dx);
+                parts.push(ParticleInit::at_rest(x, y, p, density(p, rho0, c0), dx, kind));
+            }
+        }
+        let grid = sorted_grid(&mut parts, kernel, n as f64 * dx);
+        let a = (0..parts.len()).find(|&i| parts.x[i] == 9.0 && parts.y[i] == 7.0).unwrap();
+        let ax = |at_outflow: bool| {
+            let m = Model { tensile_at_outflow: at_outflow, ..lattice_model(kernel, rho0, c0, dx) };
+            let (mut vol, mut aux, mut out) = (Vec::new(), Vec::new(), Vec::new());
+            volumes(&m, &parts, &mut vol);
+            gradients_and_walls(&m, &parts, &vol, &grid, &mut aux);
+            assert!(aux[a][2] >= INTERIOR_EIGENVALUE, "an interior particle: {}", aux[a][2]);
+            rates(&m, &parts, &vol, &grid, &aux, &mut out);
+            out[a][0]
+        };
+        let (off, onto) = (ax(true), ax(false));
+        assert!(off < 0.0 && onto > 0.0, "pushed off {off}, drawn in {onto} (m/s^2)");
+        assert!((off / onto + 3.0).abs() < 1e-9, "the pairs' ratio 150 / -50: {}", off / onto);
     }
 
     #[test]

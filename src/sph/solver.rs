@@ -114,6 +114,9 @@ pub struct Solver {
     dx: f64,
     /// Fluid particles at the start (the drain check's reference).
     n_fluid0: usize,
+    /// Time integral of the fluid's volume over the start's (m^2 s), the integral part of a
+    /// tank's volume hold ([`open_boundary::hold_discharge`]).
+    excess_integral: f64,
     zones: Vec<open_boundary::Zone>,
     open_sides: Vec<open_boundary::Side>,
     imposed: open_boundary::ImposedPressure,
@@ -184,6 +187,7 @@ impl Solver {
             shifting_strength: scene.physics.shifting_strength,
             dx: res.dx,
             n_fluid0,
+            excess_integral: 0.0,
             zones: open_boundary::zones(scene, layers),
             open_sides: open_boundary::open_sides(scene),
             imposed: setup::imposed_pressure(scene, c0),
@@ -216,6 +220,8 @@ impl Solver {
             diffusion_coef: scene.physics.delta * h * c0,
             diffusion: scene.physics.density_diffusion,
             tensile_switch: scene.physics.tensile_switch,
+            // Not in a tank: pressure strips under a free surface (see `rates`).
+            tensile_at_outflow: !scene.physics.free_surface || scene.pressure.is_empty(),
             gravity: scene.fluid.gravity,
             walls: {
                 // Only wall sides mirror: a bed running on under an open side's buffer is a
@@ -584,7 +590,16 @@ impl Solver {
             // (by mass, the tank's heavier bed water coming in for lighter surface water going
             // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
             let excess = n_fluid.map_or(0.0, |n| (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx);
-            open_boundary::hold_discharge(&mut self.parts, &self.zones, &self.imposed, depth, self.t, excess);
+            self.excess_integral += excess * dt;
+            open_boundary::hold_discharge(
+                &mut self.parts,
+                &self.zones,
+                &self.imposed,
+                depth,
+                self.t,
+                excess,
+                self.excess_integral,
+            );
             let ex = open_boundary::exchange(
                 &mut self.parts,
                 &self.zones,
