@@ -15,7 +15,7 @@ pub use builtin::{BUILTIN, DEFAULT_CASE, builtin_list, builtin_names};
 pub use error::SceneError;
 pub use overrides::Override;
 pub use schema::*;
-pub use validate::{MAX_PARTICLES, MIN_SLOT_LANES, layers_needed, validate, warnings};
+pub use validate::{MAX_PARTICLES, MIN_SLOT_LANES, layers_needed, nm, validate, warnings};
 
 /// A scene ready to run, with where it came from and the text that defines it.
 #[derive(Debug, Clone, PartialEq)]

@@ -278,6 +278,11 @@ fn jet_fields_are_validated() {
     assert!(!e.message.contains("  "), "{e}");
     let e = err(set("free-jet", &["jet.width=0.022"]));
     assert!(e.field == "jet.width" && e.message.contains("whole number"), "{e}");
+    // Wider than the plate (0.5 m less a dx of wall at each end): the width is named, not
+    // the position.
+    let e = err(set("free-jet", &["jet.width=0.6"]));
+    assert!(e.field == "jet.width" && e.message.contains("wider than its side"), "{e}");
+    assert!(e.message.contains("at most 0.49"), "{e}");
     let e = err(set("free-jet", &["jet.position=0.245"]));
     assert!(e.field == "jet.position" && e.message.contains("one dx of wall"), "{e}");
     let e = err(set("free-jet", &["jet.velocity=0"]));
@@ -302,4 +307,17 @@ fn entrainment_fields_are_validated() {
     let e = err(set("open-channel", &["outflow=[]", "pressure=[{side=\"right\",entrainment=0.8}]"]));
     assert!(e.field == "pressure[0].entrainment" && e.message.contains("[jet]"), "{e}");
     assert!(set("free-jet", &["pressure=[{side=\"top\",entrainment=0.8},{side=\"right\"}]"]).is_ok());
+}
+
+/// Lengths shown to users are rounded to the nanometre, with no negative zero.
+#[test]
+fn shown_lengths_are_tidy() {
+    for v in [-1.4e-17, -0.0, 0.0, 3e-12] {
+        let t = crate::scene::nm(v);
+        assert_eq!(t.to_bits(), 0.0f64.to_bits(), "{v} -> {t}");
+        assert_eq!(format!("{t:.3}"), "0.000");
+    }
+    assert_eq!(crate::scene::nm(2.0 * 1.33 * 0.005).to_string(), "0.0133");
+    assert_eq!(crate::scene::nm(0.123_456_789_4), 0.123_456_789);
+    assert_eq!(crate::scene::nm(-0.25), -0.25);
 }

@@ -32,6 +32,13 @@ fn side_name(s: Side) -> &'static str {
     }
 }
 
+/// A derived length for display, rounded to the nanometre and without a negative zero: sums
+/// and products of the scene's lengths land a few 1e-17 m off the number a user would write
+/// (0.0133, not 0.013300000000000001; a slot centred on 0 at -1.4e-17 m showed as "-0.000").
+pub fn nm(v: f64) -> f64 {
+    (v * 1e9).round() / 1e9 + 0.0
+}
+
 /// Dummy-particle layers a wall needs to cover the kernel support 2h.
 pub fn layers_needed(dx: f64, support: f64) -> usize {
     (support / dx * (1.0 - REL_TOL)).ceil().max(1.0) as usize
@@ -111,8 +118,9 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
         bad(
             "domain.wall_layers",
             format!(
-                "walls and buffers must be at least the kernel support 2h = {support} m deep: \
-                 need >= {need} layers of dx = {dx} m (got {n})"
+                "walls and buffers must be at least the kernel support 2h = {} m deep: \
+                 need >= {need} layers of dx = {dx} m (got {n})",
+                nm(support)
             ),
         )?;
     }
@@ -321,11 +329,11 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
     }
     let layers =
         scene.domain.wall_layers.unwrap_or_else(|| layers_needed(dx, 2.0 * scene.resolution.h_over_dx * dx));
-    let buffer = layers as f64 * dx;
-    let reach = match j.side {
+    let buffer = nm(layers as f64 * dx);
+    let reach = nm(match j.side {
         crate::scene::Edge::Left | crate::scene::Edge::Right => scene.domain.x[1] - scene.domain.x[0],
         _ => scene.domain.y[1] - scene.domain.y[0],
-    };
+    });
     if !(j.inset.is_finite() && j.inset >= 0.0 && j.inset < reach) {
         bad(
             "jet.inset",
@@ -355,13 +363,26 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         )?;
     }
     let Some([lo, hi]) = scene.jet_position_range() else { return Ok(()) };
+    if lo > hi + 1e-9 {
+        let room = nm((hi - lo) + j.width);
+        bad(
+            "jet.width",
+            format!(
+                "the slot, {} m, is wider than its side {extent:?} m can hold: at most {room} m{}",
+                j.width,
+                if side.is_wall() && j.inset == 0.0 { " (one dx of wall at each end)" } else { "" }
+            ),
+        )?;
+    }
     let in_range = |p: f64| p.is_finite() && p >= lo - 1e-9 && p <= hi + 1e-9;
-    if lo > hi || !in_range(j.position) {
+    if !in_range(j.position) {
         bad(
             "jet.position",
             format!(
-                "the slot must lie on its side {extent:?} m{}: centre within [{lo}, {hi}] m (got {})",
+                "the slot must lie on its side {extent:?} m{}: centre within [{}, {}] m (got {})",
                 if side.is_wall() { " with one dx of wall at each end" } else { "" },
+                nm(lo),
+                nm(hi),
                 j.position
             ),
         )?;
@@ -388,7 +409,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         if let Some(p) = c.position
             && !in_range(p)
         {
-            bad(&f("position"), format!("must be within [{lo}, {hi}] m (got {p})"))?;
+            bad(&f("position"), format!("must be within [{}, {}] m (got {p})", nm(lo), nm(hi)))?;
         }
         if c.velocity.is_none() && c.position.is_none() {
             bad(&format!("jet.schedule[{i}]"), "must set velocity, position or both".into())?;

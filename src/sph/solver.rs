@@ -698,9 +698,10 @@ impl Solver {
         self.nozzle().map(|z| z.mean_speed(self.t))
     }
 
-    /// The slot's centre along its side (m), as snapped to the lattice.
+    /// The slot's centre along its side (m), as snapped to the lattice (rounded to the
+    /// nanometre for the record: [`crate::scene::nm`]).
     pub fn jet_position(&self) -> Option<f64> {
-        self.nozzle().map(|z| 0.5 * (z.span[0] + z.span[1]))
+        self.nozzle().map(|z| crate::scene::nm(0.5 * (z.span[0] + z.span[1])))
     }
 
     /// Where the jet issues: the centre of the nozzle's exit, its direction (unit vector into
@@ -759,7 +760,7 @@ impl Solver {
         } else if span[1] > hi + 0.5 * jet.width + 1e-9 {
             span = [span[0] - dx, span[1] - dx];
         }
-        let applied = 0.5 * (span[0] + span[1]);
+        let applied = crate::scene::nm(0.5 * (span[0] + span[1]));
         if span == old.span {
             return Ok(applied);
         }
