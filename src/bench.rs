@@ -12,7 +12,8 @@ use crate::sph::Solver;
 /// Options of `jetsph bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// Fluid particle counts to measure (each rounded to a square lattice).
+    /// Fluid particle counts to measure (each rounded to a square lattice, of at least
+    /// 7.5 h / dx a side: the smallest periodic box the solver takes).
     #[arg(long, value_delimiter = ',', default_values_t = vec![10_000usize, 100_000, 1_000_000])]
     pub sizes: Vec<usize>,
     /// Steps timed at each size (after two warm-up steps).
@@ -45,7 +46,7 @@ pub struct BenchRow {
 
 /// Measures one size.
 pub fn measure(n: usize, steps: u64, repeat: u32, h_over_dx: f64, integrator: &str) -> Result<BenchRow> {
-    let side = (n as f64).sqrt().round().max(8.0) as usize;
+    let side = ((n as f64).sqrt().round() as usize).max(min_side(h_over_dx));
     let dx = 1.0 / side as f64;
     let set = [
         format!("resolution.dx={dx:?}"),
@@ -104,8 +105,35 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// Smallest lattice side of the benchmark's unit box: a periodic axis needs three neighbour
+/// ranges, 3 x 2.5 h (scene validation), so side >= 7.5 h / dx.
+fn min_side(h_over_dx: f64) -> usize {
+    (7.5 * h_over_dx * (1.0 + 1e-9)).ceil().max(8.0) as usize
+}
+
+/// Checks the options before anything runs, naming the option and what it allows.
+pub fn check(args: &BenchArgs) -> Result<()> {
+    if args.sizes.is_empty() || args.sizes.contains(&0) {
+        bail!("--sizes: each particle count must be >= 1 (got {:?})", args.sizes);
+    }
+    if !(args.h_over_dx.is_finite() && (1.0..=3.0).contains(&args.h_over_dx)) {
+        bail!("--h-over-dx: must be in [1, 3] (got {})", args.h_over_dx);
+    }
+    if !matches!(args.integrator.as_str(), "symplectic" | "rk4") {
+        bail!("--integrator: must be symplectic or rk4 (got {})", args.integrator);
+    }
+    if args.steps == 0 {
+        bail!("--steps: must be >= 1 (got 0)");
+    }
+    if args.repeat == 0 {
+        bail!("--repeat: must be >= 1 (got 0)");
+    }
+    Ok(())
+}
+
 /// Runs the benchmark and prints a table.
 pub fn run(args: &BenchArgs) -> Result<()> {
+    check(args)?;
     println!(
         "threads: {}, h/dx = {}, integrator = {}, {} steps a size, best of {}",
         rayon::current_num_threads(),

@@ -33,6 +33,12 @@ fn bad_input_gets_one_line_and_exit_2() {
     );
     assert_bad_input(&["hydrostatic", "--no-window", "--set", "nodot"], &["nodot"]);
     assert_bad_input(&["hydrostatic", "--no-window", "--threads", "0"], &["--threads"]);
+    assert_bad_input(&["free-jet", "--no-window", "--set", "jet.width=0.6"], &["jet.width", "wider"]);
+    // The benchmark's options are checked before it runs, by their own names.
+    assert_bad_input(&["bench", "--sizes", "0"], &["--sizes"]);
+    assert_bad_input(&["bench", "--h-over-dx", "9"], &["--h-over-dx", "[1, 3]"]);
+    assert_bad_input(&["bench", "--integrator", "euler"], &["--integrator", "rk4"]);
+    assert_bad_input(&["bench", "--steps", "0"], &["--steps"]);
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\n[domain\nx = [0, 1]\n").unwrap();
