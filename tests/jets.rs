@@ -380,14 +380,14 @@ fn free_jet_keeps_its_momentum() {
 /// drives flows of a few mm/s beside the jet, the size of its entrainment flow. Every box and
 /// setting tried is listed below with what it gave.
 ///
-/// Not met yet (issue 3, open), hence ignored in CI. The scene as it stands (t = 40-60 s,
-/// 41 snapshots, 10-40 b; 960 s on two cores): x0 = -0.85 b, exponents -0.389 (fails) and
-/// 0.755 (fails), amplitudes 0.845 (fails) and 1.109 (fails) of Bickley's; the jet's K is
-/// 0.788 U0^2 b (0.79-0.80 over 10-26 b, 0.74 at 32 b, 0.87 at 40 b, 10 b from the outlet),
-/// and the amplitudes for it 0.990 and 1.025. From the snapshots of a one-thread run, whose
-/// sums round differently and whose steps land on other output times, the same window gives
-/// x0 = -0.44 b, -0.392 and 0.739, 0.835 and 1.130: the fit is good to about 0.01 in the
-/// exponents.
+/// Not met (issue 3, blocked on the decision what to test against), hence ignored in CI. The
+/// scene as it stands (t = 40-60 s, 41 snapshots, 10-40 b; 960 s on two cores): x0 = -0.85 b,
+/// exponents -0.389 (fails) and 0.755 (fails), amplitudes 0.845 (fails) and 1.109 (fails) of
+/// Bickley's; the jet's K is 0.788 U0^2 b (0.79-0.80 over 10-26 b, 0.74 at 32 b, 0.87 at 40 b,
+/// 10 b from the outlet), and the amplitudes for it 0.990 and 1.025. From the snapshots of a
+/// one-thread run, whose sums round differently and whose steps land on other output times, the
+/// same window gives x0 = -0.44 b, -0.392 and 0.739, 0.835 and 1.130: the fit is good to about
+/// 0.01 in the exponents.
 ///
 /// What an exact solver would give (printed by the test). Bickley's exponents are the far field's.
 /// A jet from a slot in a wall entrains fluid that runs back towards the wall, so its momentum flux
