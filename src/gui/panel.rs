@@ -372,7 +372,8 @@ impl Panel {
 
         ui.separator();
         ui.horizontal(|ui| {
-            ui.label(format!("{} probes (click the view)", self.probes.len()));
+            let n = self.probes.len();
+            ui.label(format!("{n} probe{} (click the view)", if n == 1 { "" } else { "s" }));
             if ui.button("clear").clicked() {
                 self.probes.clear();
             }
@@ -457,8 +458,14 @@ impl Panel {
         self.generation = None;
     }
 
+    /// The jet's centreline velocity and half-width beside the probes' time series; the probes
+    /// alone, across the whole strip, in a scene without a nozzle (no jet axis to plot along).
     fn plots(&mut self, ui: &mut egui::Ui) {
         let h = (ui.available_height() - 4.0).max(60.0);
+        if self.axis.is_none() {
+            self.probe_plot(ui, h);
+            return;
+        }
         ui.columns(3, |cols| {
             let p = &self.profile;
             let law = if p.effective_nu { "laminar law, nu = alpha h c0 / 8" } else { "laminar law" };
@@ -488,25 +495,29 @@ impl Panel {
                             .style(LineStyle::dashed_loose()),
                     );
                 });
-            Plot::new("probes")
-                .height(h)
-                .show_background(false)
-                .legend(Legend::default())
-                .x_axis_label("t (s)")
-                .y_axis_label("probe |u| (m/s), tracer")
-                .show(&mut cols[2], |pl| {
-                    for (k, pr) in self.probes.iter().enumerate() {
-                        let speed: Vec<[f64; 2]> =
-                            pr.series.iter().map(|r| [r[0], r[1].hypot(r[2])]).collect();
-                        let tracer: Vec<[f64; 2]> = pr.series.iter().map(|r| [r[0], r[3]]).collect();
-                        pl.line(Line::new(format!("P{} |u|", k + 1), PlotPoints::from(speed)));
-                        pl.line(
-                            Line::new(format!("P{} tracer", k + 1), PlotPoints::from(tracer))
-                                .style(LineStyle::dotted_loose()),
-                        );
-                    }
-                });
+            self.probe_plot(&mut cols[2], h);
         });
+    }
+
+    /// The probes' speed |u| and tracer against time.
+    fn probe_plot(&self, ui: &mut egui::Ui, h: f32) {
+        Plot::new("probes")
+            .height(h)
+            .show_background(false)
+            .legend(Legend::default())
+            .x_axis_label("t (s)")
+            .y_axis_label("probe |u| (m/s), tracer")
+            .show(ui, |pl| {
+                for (k, pr) in self.probes.iter().enumerate() {
+                    let speed: Vec<[f64; 2]> = pr.series.iter().map(|r| [r[0], r[1].hypot(r[2])]).collect();
+                    let tracer: Vec<[f64; 2]> = pr.series.iter().map(|r| [r[0], r[3]]).collect();
+                    pl.line(Line::new(format!("P{} |u|", k + 1), PlotPoints::from(speed)));
+                    pl.line(
+                        Line::new(format!("P{} tracer", k + 1), PlotPoints::from(tracer))
+                            .style(LineStyle::dotted_loose()),
+                    );
+                }
+            });
     }
 
     fn particle_view(&mut self, ui: &mut egui::Ui, frame: Option<&Frame>) {
