@@ -105,10 +105,10 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// Smallest lattice side of the benchmark's unit box: a periodic axis needs three neighbour
-/// ranges, 3 x 2.5 h (scene validation), so side >= 7.5 h / dx.
+/// Smallest lattice side of the benchmark's unit box, in particle spacings: the shortest
+/// period a periodic axis takes ([`scene::min_periodic_length`]) for 2h = 2 h_over_dx dx.
 fn min_side(h_over_dx: f64) -> usize {
-    (7.5 * h_over_dx * (1.0 + 1e-9)).ceil().max(8.0) as usize
+    (scene::min_periodic_length(2.0 * h_over_dx) * (1.0 + 1e-9)).ceil() as usize
 }
 
 /// Checks the options before anything runs, naming the option and what it allows.
@@ -116,8 +116,9 @@ pub fn check(args: &BenchArgs) -> Result<()> {
     if args.sizes.is_empty() || args.sizes.contains(&0) {
         bail!("--sizes: each particle count must be >= 1 (got {:?})", args.sizes);
     }
-    if !(args.h_over_dx.is_finite() && (1.0..=3.0).contains(&args.h_over_dx)) {
-        bail!("--h-over-dx: must be in [1, 3] (got {})", args.h_over_dx);
+    let [lo, hi] = scene::H_OVER_DX;
+    if !(lo..=hi).contains(&args.h_over_dx) {
+        bail!("--h-over-dx: must be in [{lo}, {hi}] (got {})", args.h_over_dx);
     }
     if !matches!(args.integrator.as_str(), "symplectic" | "rk4") {
         bail!("--integrator: must be symplectic or rk4 (got {})", args.integrator);

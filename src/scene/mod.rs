@@ -15,7 +15,9 @@ pub use builtin::{BUILTIN, DEFAULT_CASE, builtin_list, builtin_names};
 pub use error::SceneError;
 pub use overrides::Override;
 pub use schema::*;
-pub use validate::{MAX_PARTICLES, MIN_SLOT_LANES, layers_needed, nm, validate, warnings};
+pub use validate::{
+    H_OVER_DX, MAX_PARTICLES, MIN_SLOT_LANES, layers_needed, min_periodic_length, nm, validate, warnings,
+};
 
 /// A scene ready to run, with where it came from and the text that defines it.
 #[derive(Debug, Clone, PartialEq)]

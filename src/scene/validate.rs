@@ -39,6 +39,16 @@ pub fn nm(v: f64) -> f64 {
     (v * 1e9).round() / 1e9 + 0.0
 }
 
+/// The smoothing lengths over particle spacing a scene may use.
+pub const H_OVER_DX: [f64; 2] = [1.0, 3.0];
+
+/// The shortest period a periodic axis takes for kernel support 2h = `support`: the neighbour
+/// grid needs three cells of the interaction range 2h + skin, the skin at most h / 2
+/// (solver.rs), so 3 x 2.5 h.
+pub fn min_periodic_length(support: f64) -> f64 {
+    3.0 * 1.25 * support
+}
+
 /// Dummy-particle layers a wall needs to cover the kernel support 2h.
 pub fn layers_needed(dx: f64, support: f64) -> usize {
     (support / dx * (1.0 - REL_TOL)).ceil().max(1.0) as usize
@@ -56,8 +66,11 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if !positive(dx) {
         bad("resolution.dx", format!("must be > 0 (got {dx})"))?;
     }
-    if !(1.0..=3.0).contains(&res.h_over_dx) {
-        bad("resolution.h_over_dx", format!("must be in [1, 3] (got {})", res.h_over_dx))?;
+    if !(H_OVER_DX[0]..=H_OVER_DX[1]).contains(&res.h_over_dx) {
+        bad(
+            "resolution.h_over_dx",
+            format!("must be in [{}, {}] (got {})", H_OVER_DX[0], H_OVER_DX[1], res.h_over_dx),
+        )?;
     }
     let support = 2.0 * res.h_over_dx * dx;
 
@@ -95,15 +108,14 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
                 format!("a periodic length must be a whole number of dx = {dx} m: {len} m is {n:.4} dx"),
             )?;
         }
-        // The neighbour grid needs three cells of the interaction range 2h + skin along a
-        // periodic axis, the skin being at most h / 2 (solver.rs).
-        let need = 3.0 * 1.25 * support;
+        let need = min_periodic_length(support);
         if len < need * (1.0 - REL_TOL) {
             bad(
                 field,
                 format!(
-                    "a periodic length must be at least 3 neighbour ranges, 3 * 2.5h = {need} m \
-                     (got {len} m)"
+                    "a periodic length must be at least 3 neighbour ranges, 3 * 2.5h = {} m \
+                     (got {len} m)",
+                    nm(need)
                 ),
             )?;
         }
@@ -329,15 +341,15 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
     }
     let layers =
         scene.domain.wall_layers.unwrap_or_else(|| layers_needed(dx, 2.0 * scene.resolution.h_over_dx * dx));
-    let buffer = nm(layers as f64 * dx);
-    let reach = nm(match j.side {
+    let buffer = layers as f64 * dx;
+    let reach = match j.side {
         crate::scene::Edge::Left | crate::scene::Edge::Right => scene.domain.x[1] - scene.domain.x[0],
         _ => scene.domain.y[1] - scene.domain.y[0],
-    });
+    };
     if !(j.inset.is_finite() && j.inset >= 0.0 && j.inset < reach) {
         bad(
             "jet.inset",
-            format!("must be in [0, {reach}) m, the domain's extent across the side (got {})", j.inset),
+            format!("must be in [0, {}) m, the domain's extent across the side (got {})", nm(reach), j.inset),
         )?;
     }
     let n = j.inset / dx;
@@ -348,8 +360,9 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         bad(
             "jet.inset",
             format!(
-                "a nozzle on a \"{}\" side must lie inside the domain: set inset >= the buffer depth {buffer} m",
-                side_name(side)
+                "a nozzle on a \"{}\" side must lie inside the domain: set inset >= the buffer depth {} m",
+                side_name(side),
+                nm(buffer)
             ),
         )?;
     }
@@ -357,7 +370,8 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         bad(
             "jet.inset",
             format!(
-                "an inset nozzle's buffer must lie inside the domain: need >= {buffer} m (got {})",
+                "an inset nozzle's buffer must lie inside the domain: need >= {} m (got {})",
+                nm(buffer),
                 j.inset
             ),
         )?;
