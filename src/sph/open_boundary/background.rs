@@ -18,31 +18,22 @@ pub const BALANCE_WINDOW: f64 = 2.0;
 ///
 /// The background pressure p_b enters each pair's pressure term as 2 p_b, so a fluid
 /// particle feels -2 p_b G / rho_a with G = sum_b grad_a W V_b. Inside the fluid G averages
-/// to zero (its fluctuations are what keeps a disordered arrangement regular). On the first
-/// rows beside a strip it does not: the strip's lattice supplies 3-13 % less of the sum than
-/// the disordered fluid it faces, and the net pull out of the domain, about 13 mm/s^2 at
-/// p_b = 1 Pa, held the free jet's box 0.1-0.2 Pa below its sides' ambient (measured by a force
-/// breakdown on the rows; the difference form -sum (p_b - p_a) grad W V_b / rho_a, exact for
-/// a uniform pressure, removed the offset but let a void open at the outlet's corner).
+/// to zero (its fluctuations keep a disordered arrangement regular); on the first rows beside
+/// a strip the strip's lattice supplies 3-13 % less of the sum than the disordered fluid it
+/// faces, and the net pull out of the domain (about 13 mm/s^2 at p_b = 1 Pa) holds the fluid
+/// there below the sides' ambient pressure.
 ///
 /// So for each fluid particle whose kernel reaches a strip's particles, and no wall's or
-/// inflow's (where other terms balance G), and for each zone whose line lies within its
-/// kernel's reach, the mean of G . n over its neighbours along that line (one dx deep row,
+/// inflow's (where other terms balance G), and for each pressure zone whose line lies within
+/// its kernel's reach, the mean of G . n over its neighbours along that line (one dx deep row,
 /// counted from the line, within [`BALANCE_WINDOW`] supports along it) is taken, and
-/// 2 p_b mean(G . n) n / rho_a is added to its acceleration: only the local mean of the
-/// normal imbalance goes. (Averaged over whole rows, the free jet's outlet corners, where the
-/// top or bottom strip meets the far one, kept 0.2-0.4 Pa of suction.)
-///
-/// Only pressure zones: their lanes that draw fluid in are refilled on the lattice, and it
-/// is against the lattice that the fluid's sum falls short. An outflow strip is made of the
-/// fluid's own particles, carried across its line, and its imposed pressure only sets the
-/// level of a flow whose inflow is imposed (applied there too, coflow-jet's excess momentum
-/// flux at 6 b went from 0.912 to 0.880 J0, its outlet's pressure unchanged within noise).
-///
-/// In the free jet's box (60 s, t = 40-60 s) the box's pressure beside the strips came up from
-/// -0.06 to -0.10 Pa to -0.003 to -0.021 Pa, the jet's momentum flux over 10-26 b is flat
-/// (0.78-0.81 U0^2 b, where it rose from 0.78 to 0.99 before), and its speed and width are
-/// Bickley's for that flux within 1 % (`tests/jets.rs`).
+/// ```text
+/// dv_a/dt += 2 p_b mean(G . n) n / rho_a
+/// ```
+/// only the local mean of the normal imbalance goes. Only pressure zones: their lanes that
+/// draw fluid in are refilled on the lattice, and it is against the lattice that the fluid's
+/// sum falls short; an outflow strip is made of the fluid's own particles
+/// (measurements: docs/notes/2026-12-21-open-boundaries.md).
 #[allow(clippy::too_many_arguments)]
 pub fn balance_background(
     zones: &[Zone],

@@ -7,10 +7,9 @@ use super::Zone;
 /// momentum flux over U0^2 b, and the time over which that flow takes over from the one the
 /// strip copies from the fluid, 0.5 (1 - cos(pi t / T)), T = 2 L / U0 (L the domain's length
 /// along the jet): the starting jet's head, at about U0 / 2, takes that long to cross the
-/// box, and its entrainment flow builds up behind it. Imposed at once (over the nozzle's 0.5
-/// s ramp) it set the free jet's whole box moving at up to 6 mm/s, a pressure wave rho0 c0 u
-/// of 6 Pa, six times the background pressure, that pushed a particle through the nozzle
-/// plate at t = 1.7 s.
+/// box, and its entrainment flow builds up behind it. Imposed at once, it would set the whole
+/// box moving impulsively, a pressure wave rho0 c0 u several times the background pressure
+/// (measurements: docs/notes/2026-12-21-open-boundaries.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EntrainmentSet {
     pub k: f64,
@@ -60,11 +59,10 @@ impl Entrainment {
 
     /// The velocity a strip imposes: [`Self::velocity`] times 1 - exp(-xi / delta), the
     /// no-slip wall's boundary layer under the flow along it, delta = sqrt(nu |eta| / U) for
-    /// the speed U = (A/3) |eta|^(-2/3) along the wall at the distance |eta| from the slot
-    /// (5 cm where the free jet's plate meets its sides, 2.5 b). The potential flow slips
-    /// along the wall at U: imposed up to the wall, it poured fluid into the corner between
-    /// the plate and a side faster than the no-slip fluid there could carry it away, and a
-    /// particle was squeezed through the plate at t = 8 s.
+    /// the speed U = (A/3) |eta|^(-2/3) along the wall at the distance |eta| from the slot.
+    /// The potential flow slips along the wall at U: imposed up to the wall, it would pour
+    /// fluid into the corner between the wall and a strip faster than the no-slip fluid there
+    /// can carry it away.
     pub fn strip_velocity(&self, x: f64, y: f64) -> [f64; 2] {
         let (xi, eta) = self.coords(x, y);
         let delta = (3.0 * self.nu * eta.abs().powf(5.0 / 3.0) / self.a).sqrt();

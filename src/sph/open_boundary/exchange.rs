@@ -1,4 +1,13 @@
-//! The buffers' motion and the particles' passage between fluid and buffers.
+//! The buffers' motion and the particles' passage between fluid and buffers:
+//!
+//! - Inflow particles move at the imposed velocity, their pressure extrapolated from the fluid
+//!   ([`extrapolate_buffers`](super::extrapolate_buffers)). One that reaches s >= 0 becomes
+//!   fluid (mass in) and is replaced at s - L, so the buffer never thins.
+//! - A fluid particle that crosses an outlet (s < 0 within its span) becomes an outflow
+//!   particle: velocity extrapolated from the fluid, pressure imposed. It is deleted past
+//!   s = -L (mass out), or turns back into fluid if it returns (s >= 0), so backflow leaves no
+//!   void; a pressure zone then refills its strip one buffer length behind.
+//! - A fluid particle leaving through an open side outside every outlet is deleted (mass out).
 
 use super::{Entrainment, ImposedPressure, Side, Zone, ZoneKind};
 use crate::sph::equations::density;
@@ -69,14 +78,13 @@ impl Occupancy {
 }
 
 /// Moves the buffer particles by dt (inflow at the imposed velocity of time t + dt, outflow
-/// at their frozen velocity), imposes their pressure, then applies the transitions of the
-/// module doc. Serial, in particle order, so runs stay deterministic. A strip that carries
-/// an entrainment flow (`flows`, one a zone) moves along its lanes only, the normal part of
-/// its velocity, and its pressure is the fluid's ([`extrapolate_buffers`]), blended in from
-/// the imposed one with the flow: a velocity imposed with the pressure over-specifies the
-/// side. (With p_imposed - rho0 |u|^2 / 2, the free jet's box, its fluid accelerated towards
-/// the outlet by the sides' inflow, stood 1-2 Pa above its strips at t = 8 s, and a particle
-/// was pushed through the plate at its corner with the bottom strip.)
+/// at their extrapolated velocity), imposes their pressure, then applies the transitions of
+/// the module doc. Serial, in particle order, so runs stay deterministic. A strip that carries
+/// an entrainment flow (`flows`, one a zone) moves along its lanes only (the normal part of
+/// its velocity), and its pressure is blended from the imposed one to the fluid's
+/// ([`extrapolate_buffers`](super::extrapolate_buffers)) with the flow's gain,
+/// p = p_imposed + gain (p_fluid - p_imposed): a velocity imposed together with the pressure
+/// would over-specify the side.
 #[allow(clippy::too_many_arguments)]
 pub fn exchange(
     parts: &mut Particles,
@@ -182,8 +190,8 @@ pub fn exchange(
                         ex.mass_in += parts.mass[i];
                         let (bx, by) = (x - z.depth * z.normal[0], y - z.depth * z.normal[1]);
                         // Particles that left through the strip and came back sit off its
-                        // lanes; a refill on top of another strip particle stacked them, and
-                        // a stack crossing in as fluid blew the fluid apart (free-jet, t = 9.6 s).
+                        // lanes; a refill only where there is room keeps them from stacking, as
+                        // a stack crossing in as fluid blows the fluid apart.
                         if z.kind == ZoneKind::Pressure && strip.free(bx, by, 0.5 * dx) {
                             strip.insert(bx, by);
                             let (p, rho) = imposed.entering(by, u_in);

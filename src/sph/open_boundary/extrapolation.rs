@@ -11,13 +11,12 @@ use crate::sph::snapshot::Kind;
 /// leaves free: an outflow particle's velocity, sum_f v_f W V_f / sum_f W V_f, and an inflow
 /// particle's pressure, sum_f (p_f + rho_f g . r_if) W V_f / sum_f W V_f (the walls' rule), with
 /// its density from the equation of state. Buffer particles out of reach keep their values.
-/// A strip that carries a jet's entrainment flow (`flows`, one a zone) takes that flow's
-/// velocity instead.
+/// A strip that carries a jet's entrainment flow (`flows`, one a zone) blends its velocity
+/// into that flow's, u + gain (u_flow - u), and takes the fluid's pressure.
 ///
-/// A velocity inlet that also imposed the hydrostatic pressure over-specified the inflow
-/// (subcritical in the acoustic sense, only the velocity may be given there): the fluid piled
-/// up behind the inlet and the channel ran 2 % too deep. Likewise a frozen outflow velocity
-/// would fix the volume flux out instead of letting the imposed pressure set the level.
+/// The inflow is subcritical in the acoustic sense: only its velocity may be given, and an
+/// imposed pressure there too would over-specify it. Likewise an outflow's velocity is left to
+/// the fluid, so that the imposed pressure, not a fixed volume flux, sets the level.
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_buffers(
     parts: &mut Particles,
@@ -38,10 +37,10 @@ pub fn extrapolate_buffers(
         }
         let (xi, yi) = (parts.x[i], parts.y[i]);
         // Velocity: around the particle itself in an outflow strip (outer layers out of the
-        // fluid's reach keep theirs: the open channel stays within 0.7 % of its depth, against
-        // 1.5 % when the whole strip followed the fluid at the line); in a pressure strip from
-        // the fluid at the particle's lane, h inside the line, so the whole strip moves with
-        // the fluid next to it and can feed an inflow. Pressure: around the particle itself.
+        // fluid's reach keep theirs, which holds the open channel within 0.7 % of its depth);
+        // in a pressure strip from the fluid at the particle's lane, h inside the line, so the
+        // whole strip moves with the fluid next to it and can feed an inflow. Pressure: around
+        // the particle itself.
         let at = zones.iter().position(|z| z.near(xi, yi));
         let lane = at.map(|zi| &zones[zi]).filter(|z| kind == Kind::Outflow && z.kind == ZoneKind::Pressure);
         let (qx, qy) = match lane {
@@ -69,7 +68,7 @@ pub fn extrapolate_buffers(
             }
         });
         // A pressure strip's particles move along their lanes only (the normal component):
-        // drifting sideways, towards a jet's nozzle, they left their segment and were lost.
+        // drifting sideways, they would leave their segment and be lost.
         let vel = (sw > 0.0).then(|| match lane {
             Some(z) => {
                 let un = (su * z.normal[0] + sv * z.normal[1]) / sw;
@@ -97,7 +96,7 @@ pub fn extrapolate_buffers(
                 parts.v[i] = v;
             }
             // An entraining strip's pressure follows the fluid, as an inlet's does
-            // ([`exchange`] blends it in).
+            // (`exchange` blends it in).
             if let (true, Some(p)) = (entraining, p) {
                 parts.p[i] = p;
             }

@@ -2,8 +2,9 @@
 
 use crate::sph::equations::density;
 
-/// The imposed pressure and density at height y: hydrostatic under a free surface at `level`
-/// (the same exponential profile as the initial state), ambient (0) above it or without one.
+/// The imposed pressure and density at height y: hydrostatic under a free surface at `level`,
+/// p = rho0 c0^2 (exp(g (level - y) / c0^2) - 1) (the initial state's profile), ambient (0)
+/// above it or without one; the density from the equation of state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImposedPressure {
     pub rho0: f64,
@@ -28,13 +29,10 @@ impl ImposedPressure {
     /// ```text
     /// p = p_imposed - rho0 u_in^2 / 2   (u_in > 0; p_imposed where the flow leaves)
     /// ```
-    /// (OpenFOAM's "entrainment pressure"). Fluid let in at the imposed static pressure
-    /// arrives with rho0 u_in^2 / 2 more total head than the still water it comes from: the
-    /// boundary becomes a source of energy. In the free jet's box (t = 40-60 s) fluid then
-    /// poured in through the top and bottom 0.1 m short of the outlet at up to 86 mm/s
-    /// (0.86 U0) and out through it, and the jet's J fell from 0.80-0.84 J0 at 10-20 b to
-    /// 0.56 J0 at 35 b; with this pressure the inflow peaks at 30 mm/s and J holds
-    /// 0.90-1.04 J0 over 10-30 b.
+    /// (OpenFOAM's "entrainment pressure"). Fluid let in at the imposed static pressure would
+    /// arrive with rho0 u_in^2 / 2 more total head than the still water it comes from, and
+    /// the boundary would become a source of energy
+    /// (measurements: docs/notes/2026-12-21-open-boundaries.md).
     pub fn entering(&self, y: f64, u_in: f64) -> (f64, f64) {
         let (p, rho) = self.at(y);
         if u_in <= 0.0 {

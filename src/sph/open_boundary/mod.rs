@@ -1,21 +1,9 @@
-//! Inflow and outflow zones of buffer particles (after Federico et al. 2012; physics.md
-//! section 6).
-//!
-//! A zone lies on an open side of the domain, over a segment `span` of it, and reaches one
-//! buffer length L (at least the kernel support) outside. In the zone's frame, s is the
-//! distance from the side line into the domain and tau the coordinate along the side.
-//!
-//! - Inflow particles move at the imposed velocity; their pressure is extrapolated from the
-//!   fluid (see [`extrapolate_buffers`]; new ones start hydrostatic under a free surface, else
-//!   ambient) and their density follows from the equation of state. One that
-//!   reaches s >= 0 becomes fluid (mass in) and is replaced at s - L, so the buffer never thins.
-//! - A fluid particle that crosses an outlet (s < 0 within its span) becomes an outflow
-//!   particle: velocity extrapolated from the fluid, pressure imposed (hydrostatic or
-//!   ambient); it is deleted past s = -L (mass out), or turns
-//!   back into fluid if it returns (s >= 0), so backflow leaves no void.
-//! - A fluid particle leaving through an open side outside every outlet is deleted (mass out).
-//!
-//! Buffer particles take part in the fluid's sums but are not integrated by its equations.
+//! Open boundaries: inflow, outflow and pressure zones of buffer particles (after Federico et
+//! al. 2012). A zone lies on an open side of the domain, over a segment `span` of it, and
+//! reaches one buffer length L (at least the kernel support) outside; in its frame s is the
+//! distance from the side line into the domain and tau the coordinate along the side. Buffer
+//! particles take part in the fluid's sums but are not integrated by its equations; what they
+//! impose and when they turn fluid is in [`exchange()`].
 
 mod background;
 mod entrainment;

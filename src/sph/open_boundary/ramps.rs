@@ -5,9 +5,9 @@ use super::Zone;
 use crate::scene::Profile;
 
 /// One lattice lane of a moving nozzle, opening or closing: its inflow speed's gain goes from
-/// `g0` to `g1` over [`LANE_BLEND`] from `t0`. A slot that jumped at once shut off the fluid
-/// leaving its old lanes (a suction of rho0 c0 U, 20 times the jet's dynamic pressure, that
-/// drew the fluid back through the wall) and started the new ones impulsively (a density
+/// `g0` to `g1` over [`LANE_BLEND`] from `t0`. A slot that jumped at once would shut off the
+/// fluid leaving its old lanes (a suction of rho0 c0 U, 20 times the jet's dynamic pressure,
+/// drawing the fluid back through the wall) and start the new ones impulsively (a density
 /// jump U / c0 = 10 %, the stability bound).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LaneRamp {

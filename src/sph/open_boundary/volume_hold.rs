@@ -21,19 +21,13 @@ pub const VOLUME_INTEGRAL_TIME: f64 = 10.0;
 /// Q_in the inflows' volume flux now, n the number of such zones, H the water depth, E the
 /// fluid's volume over the start's (`excess`, m^2), I its time integral (`excess_integral`,
 /// m^2 s), T_V = [`VOLUME_RELAXATION`] and T_I = [`VOLUME_INTEGRAL_TIME`]. The ends then pass
-/// what the nozzle brings and drain any surplus, as a flume's outlet weirs do. The integral
-/// part is there because the fluid's flux through an end is not quite the strip's mean speed
-/// times H: on the proportional part alone tank-bottom-jet's ends drew 1.75 % of the nozzle's
-/// flux too much once its recirculation reached them, and its fluid sat 0.35 % low from 5 s
-/// to 50 s (0.9955-0.9980 of its start), its level down to 0.9896 H.
+/// what the nozzle brings and drain any surplus, as a flume's outlet weirs do.
 ///
-/// At the imposed level alone (radiating long waves, Flather's eta = sqrt(H / g) (u_out -
-/// u_ext)), tank-bottom-jet held its volume for 20 transit times H / U0, until the jet's
-/// recirculation reached the ends: from then on they exchanged fluid in two layers, out along
-/// the surface and back along the bed, drawn in by the recirculation's suction, and the
-/// level could not set the net. The tank's fluid went from 0.985 to 1.044 of its start over
-/// 50 transit times (1.022 with a proportional-integral trim of the level). With the
-/// discharge held it stays within 0.42 % (`tests/stability.rs`).
+/// The discharge is held because the imposed level alone cannot set the net flux once the
+/// jet's recirculation reaches the ends and they exchange fluid in two layers (out along the
+/// surface, back along the bed); the integral part because the fluid's flux through an end is
+/// not quite the strip's mean speed times H. So held, tank-bottom-jet's fluid stays within
+/// 0.42 % of its start (`tests/stability.rs`; measurements: docs/notes/2026-12-21-tank-long-run.md).
 pub fn hold_discharge(
     parts: &mut Particles,
     zones: &[Zone],

@@ -13,7 +13,7 @@ pub enum ZoneKind {
     Outflow,
     /// Imposed pressure, flow both ways; its particles are `Kind::Outflow`. What flows out
     /// leaves at the imposed static pressure, what flows in enters at the imposed total
-    /// pressure ([`ImposedPressure::entering`]), as from still water beyond the side.
+    /// pressure ([`ImposedPressure::entering`](super::ImposedPressure::entering)), as from still water beyond the side.
     Pressure,
 }
 
@@ -43,7 +43,7 @@ pub struct Zone {
     pub nozzle: bool,
     /// Lanes of a moving nozzle that are opening or closing.
     pub ramps: Vec<LaneRamp>,
-    /// A pressure zone that carries the nozzle's entrainment flow ([`Entrainment`]).
+    /// A pressure zone that carries the nozzle's entrainment flow ([`Entrainment`](super::Entrainment)).
     pub entrainment: Option<EntrainmentSet>,
 }
 
@@ -193,11 +193,9 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
 }
 
 /// A whole top or bottom side's strip reaches one buffer length past each end where the side
-/// beside it is open too, so the corner square between two strips is filled. Left empty, it
-/// truncated the kernels of the fluid in the corner, and the background pressure pushed that
-/// fluid out through it: in a still free-jet box (U0 = 1 mm/s, p_b = 5 Pa) the corners ran
-/// at 12 mm/s rms after 5 s, the box's fluid at 4 mm/s, and its pressure sank to -0.24 Pa
-/// (with p_b = 1 Pa: 4 mm/s and -0.05 Pa; p_b = 0: still, -0.006 Pa).
+/// beside it is open too, so the corner square between two strips is filled: left empty, it
+/// truncates the kernels of the fluid in the corner, and the background pressure pushes that
+/// fluid out through it (measurements: docs/notes/2026-12-21-open-boundaries.md).
 fn corner_span(scene: &Scene, edge: Edge, extent: [f64; 2], depth: f64) -> [f64; 2] {
     use crate::scene::Side;
     let d = &scene.domain;
