@@ -8,10 +8,11 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use crate::diagnostics::jet::{self, Interpolator};
-use crate::output::{JetRow, OutputDir, SeriesRow, Summary};
+use crate::diagnostics::SeriesRow;
+use crate::output::{OutputDir, Summary};
+use crate::run::Run;
 use crate::scene::Scene;
-use crate::sph::{Instability, JetExit, Snapshot, Solver};
+use crate::sph::{Instability, Snapshot, Solver};
 
 /// How to run.
 #[derive(Debug, Clone, Default)]
@@ -33,34 +34,6 @@ pub struct RunReport {
     pub last: Snapshot,
 }
 
-/// The jet's cross-sections at its stations (one b apart) in a snapshot, for `jet.csv`.
-fn jet_rows(scene: &Scene, solver: &Solver, snap: &Snapshot, exit: &JetExit) -> Vec<JetRow> {
-    let ip = Interpolator::new(snap, solver.h());
-    let dx = scene.resolution.dx;
-    let ambient = jet::ambient_speed(scene);
-    let reach = 10.0 * exit.width;
-    jet::stations(scene, exit)
-        .into_iter()
-        .filter_map(|s| {
-            let sec =
-                jet::section_in_current(&ip, exit.centre, exit.direction, s, reach, 0.25 * dx, ambient)?;
-            let flux = jet::momentum_flux_particles(snap, dx, exit.centre, exit.direction, s, reach, ambient);
-            Some(JetRow {
-                t: solver.time(),
-                section: sec,
-                momentum_flux: flux.unwrap_or(f64::NAN),
-                jet_velocity: solver.jet_velocity().unwrap_or(f64::NAN),
-                jet_position: solver.jet_position().unwrap_or(f64::NAN),
-            })
-        })
-        .collect()
-}
-
-/// The output interval: the scene's, or t_end / 20.
-pub fn output_interval(scene: &Scene) -> f64 {
-    if scene.output.every > 0.0 { scene.output.every } else { scene.time.t_end / 20.0 }
-}
-
 /// Runs `scene` to its `time.t_end` on the current rayon pool.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<RunReport> {
     run_observed(scene, opts, f64::INFINITY, &mut |_| Ok(()))
@@ -80,77 +53,57 @@ pub fn run_observed(
         None => None,
     };
     let start = Instant::now();
-    let mut solver = Solver::new(scene);
-    let t_end = scene.time.t_end;
-    let every = output_interval(scene);
-    let mass_initial = solver.totals().mass;
+    let mut run = Run::new(scene.clone());
+    let mass_initial = run.solver().totals().mass;
     let mut series = Vec::new();
-    let emit = |solver: &Solver, out: &mut Option<OutputDir>, series: &mut Vec<SeriesRow>| -> Result<()> {
-        let tot = solver.totals();
-        let row = SeriesRow {
-            t: solver.time(),
-            dt: solver.dt(),
-            steps: solver.steps(),
-            n_fluid: tot.n_fluid,
-            kinetic_energy: tot.kinetic_energy,
-            mass_in: solver.mass_in(),
-            mass_out: solver.mass_out(),
-            max_abs_density_error: tot.max_abs_density_error,
-            mass_total: tot.mass,
-            c0: solver.c0(),
-            max_speed: tot.max_speed,
-            created: solver.created(),
-            deleted: solver.deleted(),
-            mass_jet: solver.mass_jet(),
-            jet_velocity: solver.jet_velocity().unwrap_or(f64::NAN),
-            jet_position: solver.jet_position().unwrap_or(f64::NAN),
-            wall_contacts: solver.wall_contacts(),
-        };
+    // The rows of an output time, written where there is an output folder.
+    let emit = |run: &Run, out: &mut Option<OutputDir>, series: &mut Vec<SeriesRow>| -> Result<()> {
+        let snapshots = out.as_ref().map(|o| o.snapshots_enabled());
+        let rec = run.record(snapshots.is_some(), snapshots == Some(true));
         if let Some(o) = out.as_mut() {
-            o.write_series_row(&row)?;
-            let snap = (o.snapshots_enabled() || solver.jet_exit().is_some()).then(|| solver.snapshot());
-            if let Some(snap) = &snap {
-                if o.snapshots_enabled() {
-                    o.write_snapshot(snap)?;
-                }
-                if let Some(exit) = solver.jet_exit() {
-                    o.write_jet_rows(&jet_rows(scene, solver, snap, &exit))?;
-                }
+            o.write_series_row(&rec.series)?;
+            if let Some(snap) = &rec.snapshot {
+                o.write_snapshot(snap)?;
+            }
+            if let Some(rows) = &rec.jet {
+                o.write_jet_rows(rows)?;
             }
         }
-        series.push(row);
+        series.push(rec.series);
         Ok(())
     };
-    emit(&solver, &mut out, &mut series)?;
-    observe(&solver)?;
+    emit(&run, &mut out, &mut series)?;
+    observe(run.solver())?;
     let mut next_observe = observe_every;
-    let progress = Progress::new(opts.progress, t_end);
-    let mut k = 1u64;
+    let progress = Progress::new(opts.progress, scene.time.t_end);
     let mut instability = None;
-    while solver.time() < t_end && instability.is_none() {
-        let t_next = (k as f64 * every).min(t_end);
-        while solver.time() < t_next {
-            if let Err(e) = solver.step(t_next) {
-                instability = Some(e);
-                break;
-            }
-            if solver.time() >= next_observe {
-                observe(&solver)?;
-                while next_observe <= solver.time() {
-                    next_observe += observe_every;
+    while !run.finished() && instability.is_none() {
+        let reached = match run.step(f64::INFINITY) {
+            Ok(reached) => {
+                let t = run.solver().time();
+                if t >= next_observe {
+                    observe(run.solver())?;
+                    while next_observe <= t {
+                        next_observe += observe_every;
+                    }
                 }
+                reached
             }
+            Err(e) => {
+                instability = Some(e);
+                true
+            }
+        };
+        if reached {
+            emit(&run, &mut out, &mut series)?;
+            for note in run.solver_mut().take_notes() {
+                progress.note(&note);
+            }
+            progress.update(run.solver().time(), run.solver().steps());
         }
-        if solver.time() >= t_next || instability.is_some() {
-            emit(&solver, &mut out, &mut series)?;
-            k += 1;
-        }
-        for note in solver.take_notes() {
-            progress.note(&note);
-        }
-        progress.update(solver.time(), solver.steps());
     }
     progress.finish();
+    let solver = run.solver();
     let wall = start.elapsed().as_secs_f64();
     let tot = solver.totals();
     let work = solver.work();

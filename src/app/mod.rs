@@ -14,11 +14,10 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
 
-use crate::headless::output_interval;
 use crate::render::field::{self, Field};
+use crate::run::Run;
 use crate::scene::{JetChange, Scene};
-use crate::sph::solver::JetExit;
-use crate::sph::{Kind, Snapshot, Solver};
+use crate::sph::{JetExit, Kind, Snapshot};
 
 /// What the GUI (or a test) asks of the solver thread. Applied between steps, in order.
 #[derive(Debug, Clone)]
@@ -236,8 +235,8 @@ impl Drop for SolverThread {
 
 /// The thread's state.
 struct Worker {
-    scene: Scene,
-    solver: Solver,
+    /// The scene, its solver and the output clock, as in a headless run.
+    run: Run,
     opts: Options,
     status: Status,
     generation: u64,
@@ -250,9 +249,6 @@ struct Worker {
     rates: (f64, f64),
     /// Pacing anchor: wall instant and simulated time when pacing last (re)started.
     pace_from: (Instant, f64),
-    /// The output interval and the index of the next output time, as in a headless run.
-    every: f64,
-    k: u64,
     /// Set-point changes waiting for the end of the next step, and those applied.
     pending: Vec<JetChange>,
     applied: Vec<JetChange>,
@@ -267,17 +263,13 @@ impl Worker {
         drain: Receiver<Frame>,
         commands: Receiver<Command>,
     ) -> Self {
-        let solver = Solver::new(&scene);
         let now = Instant::now();
         Worker {
-            every: output_interval(&scene),
-            k: 1,
+            run: Run::new(scene),
             pending: Vec::new(),
             applied: Vec::new(),
             message: None,
             status: if opts.paused { Status::Paused } else { Status::Running },
-            scene,
-            solver,
             opts,
             generation: 0,
             frames,
@@ -335,7 +327,8 @@ impl Worker {
     /// How long pacing wants the thread to wait before the next step (None: step now).
     fn pace_wait(&self) -> Option<Duration> {
         let factor = self.opts.pace?;
-        let ahead = self.solver.time() - self.pace_from.1 - factor * self.pace_from.0.elapsed().as_secs_f64();
+        let ahead =
+            self.run.solver().time() - self.pace_from.1 - factor * self.pace_from.0.elapsed().as_secs_f64();
         (ahead > 0.0).then(|| Duration::from_secs_f64((ahead / factor).min(0.05)))
     }
 
@@ -363,11 +356,8 @@ impl Worker {
                     self.status = Status::Paused;
                 }
             }
-            Command::Reset => self.rebuild(),
-            Command::LoadScene(s) => {
-                self.scene = *s;
-                self.rebuild();
-            }
+            Command::Reset => self.rebuild(self.run.scene().clone()),
+            Command::LoadScene(s) => self.rebuild(*s),
             Command::ShowField(f) => self.opts.field = f,
             Command::SetPace(p) => {
                 self.opts.pace = p.filter(|f| *f > 0.0);
@@ -388,8 +378,8 @@ impl Worker {
     /// with a message, so the schedule only ever holds changes the solver accepts.
     fn queue(&mut self, mut c: JetChange) {
         self.message = None;
-        if self.solver.jet_velocity().is_none() {
-            self.message = Some(format!("scene {} has no nozzle ([jet]) to control", self.scene.name));
+        if self.run.solver().jet_velocity().is_none() {
+            self.message = Some(format!("scene {} has no nozzle ([jet]) to control", self.run.scene().name));
             return;
         }
         if let Some(v) = c.velocity
@@ -399,11 +389,11 @@ impl Worker {
             return;
         }
         if let Some(p) = c.position {
-            let [lo, hi] = self.scene.jet_position_range().unwrap_or([p, p]);
+            let [lo, hi] = self.run.scene().jet_position_range().unwrap_or([p, p]);
             c.position = Some(p.clamp(lo, hi));
         }
-        let t = self.solver.time();
-        c.t = if self.solver.steps() == 0 { t } else { t + self.solver.dt().max(1e-9) };
+        let t = self.run.solver().time();
+        c.t = if self.run.solver().steps() == 0 { t } else { t + self.run.solver().dt().max(1e-9) };
         // A later change of the same set-point replaces one still waiting.
         self.pending.retain(|q| {
             !(q.t == c.t
@@ -411,25 +401,25 @@ impl Worker {
                     || q.position.is_some() && c.position.is_some()))
         });
         self.pending.push(c);
-        if self.solver.steps() == 0 {
+        if self.run.solver().steps() == 0 {
             self.apply_due();
         }
     }
 
     /// Applies the pending changes due now, in the order they came, and records them.
     fn apply_due(&mut self) {
-        let t = self.solver.time();
+        let t = self.run.solver().time();
         let due: Vec<JetChange> = self.pending.iter().filter(|c| c.t <= t + 1e-12).copied().collect();
         self.pending.retain(|c| c.t > t + 1e-12);
         for c in due {
             if let Some(v) = c.velocity
-                && let Err(e) = self.solver.set_jet_velocity(v)
+                && let Err(e) = self.run.solver_mut().set_jet_velocity(v)
             {
                 self.message = Some(e);
                 continue;
             }
             if let Some(p) = c.position
-                && let Err(e) = self.solver.set_jet_position(p)
+                && let Err(e) = self.run.solver_mut().set_jet_position(p)
             {
                 self.message = Some(e);
                 continue;
@@ -443,10 +433,9 @@ impl Worker {
     /// next output time (the session stops there too when stepped on: a headless run of the
     /// file then ends in the same state, bit for bit).
     fn saved_scene(&self) -> Scene {
-        let mut s = self.scene.clone();
-        let t_next = self.next_output();
-        s.output.every = self.every;
-        s.time.t_end = t_next;
+        let mut s = self.run.scene().clone();
+        s.output.every = self.run.every();
+        s.time.t_end = self.run.next_output();
         if let Some(j) = s.jet.as_mut() {
             let mut all: Vec<JetChange> = j.schedule.clone();
             all.extend(self.applied.iter().chain(&self.pending).copied());
@@ -457,20 +446,9 @@ impl Worker {
         s
     }
 
-    /// The next output time ahead of the solver, as a headless run computes it.
-    fn next_output(&self) -> f64 {
-        let t_end = self.scene.time.t_end;
-        let at = |k: u64| {
-            let t = k as f64 * self.every;
-            if (k - 1) as f64 * self.every < t_end { t.min(t_end) } else { t }
-        };
-        at(self.k)
-    }
-
-    fn rebuild(&mut self) {
-        self.solver = Solver::new(&self.scene);
-        self.every = output_interval(&self.scene);
-        self.k = 1;
+    /// Starts `scene` from t = 0.
+    fn rebuild(&mut self, scene: Scene) {
+        self.run = Run::new(scene);
         self.pending.clear();
         self.applied.clear();
         self.message = None;
@@ -483,23 +461,16 @@ impl Worker {
 
     fn restart_clocks(&mut self) {
         let now = Instant::now();
-        self.rate_from = (now, self.solver.steps(), self.solver.time());
-        self.pace_from = (now, self.solver.time());
+        self.rate_from = (now, self.run.solver().steps(), self.run.solver().time());
+        self.pace_from = (now, self.run.solver().time());
     }
 
     fn step(&mut self) {
         self.apply_due();
         // The step ends at or before the next output time, exactly as in a headless run, and
         // at or before the next pending change.
-        let mut t_max = self.next_output();
-        if let Some(c) = self.pending.iter().map(|c| c.t).min_by(f64::total_cmp) {
-            t_max = t_max.min(c);
-        }
-        let result = self.solver.step(t_max);
-        if self.solver.time() >= self.next_output() {
-            self.k += 1;
-        }
-        if let Err(e) = result {
+        let t_change = self.pending.iter().map(|c| c.t).min_by(f64::total_cmp).unwrap_or(f64::INFINITY);
+        if let Err(e) = self.run.step(t_change) {
             self.status = Status::Unstable(e.to_string());
             self.rates = (0.0, 0.0);
             self.publish();
@@ -508,29 +479,40 @@ impl Worker {
         let (t0, s0, sim0) = self.rate_from;
         let wall = t0.elapsed().as_secs_f64();
         if wall >= 1.0 {
-            self.rates = ((self.solver.steps() - s0) as f64 / wall, (self.solver.time() - sim0) / wall);
-            self.rate_from = (Instant::now(), self.solver.steps(), self.solver.time());
+            self.rates =
+                ((self.run.solver().steps() - s0) as f64 / wall, (self.run.solver().time() - sim0) / wall);
+            self.rate_from = (Instant::now(), self.run.solver().steps(), self.run.solver().time());
         }
     }
 
     /// Publishes the current state, replacing a frame the receiver has not taken.
     fn publish(&mut self) {
         self.last_publish = Instant::now();
-        let snapshot = self.solver.snapshot();
-        let values = field::values(&snapshot, self.opts.field, self.solver.h());
+        let snapshot = self.run.solver().snapshot();
+        let values = field::values(&snapshot, self.opts.field, self.run.solver().h());
         let running = self.status == Status::Running;
         let stats = Stats {
-            t: self.solver.time(),
-            steps: self.solver.steps(),
-            dt: self.solver.dt(),
+            t: self.run.solver().time(),
+            steps: self.run.solver().steps(),
+            dt: self.run.solver().dt(),
             n_fluid: snapshot.kind.iter().filter(|k| **k == Kind::Fluid).count(),
             n_particles: snapshot.len(),
             steps_per_s: if running { self.rates.0 } else { 0.0 },
             sim_per_wall: if running { self.rates.1 } else { 0.0 },
-            jet_velocity: self.pending.iter().rev().find_map(|c| c.velocity).or(self.solver.jet_velocity()),
-            jet_position: self.pending.iter().rev().find_map(|c| c.position).or(self.solver.jet_position()),
-            jet_exit: self.solver.jet_exit(),
-            c0: self.solver.c0(),
+            jet_velocity: self
+                .pending
+                .iter()
+                .rev()
+                .find_map(|c| c.velocity)
+                .or(self.run.solver().jet_velocity()),
+            jet_position: self
+                .pending
+                .iter()
+                .rev()
+                .find_map(|c| c.position)
+                .or(self.run.solver().jet_position()),
+            jet_exit: self.run.solver().jet_exit(),
+            c0: self.run.solver().c0(),
         };
         let frame = Frame {
             snapshot,
@@ -539,8 +521,8 @@ impl Worker {
             status: self.status.clone(),
             stats,
             generation: self.generation,
-            scene_name: self.scene.name.clone(),
-            h: self.solver.h(),
+            scene_name: self.run.scene().name.clone(),
+            h: self.run.solver().h(),
             message: self.message.clone(),
         };
         if let Err(TrySendError::Full(frame)) = self.frames.try_send(frame) {

@@ -1,12 +1,16 @@
 //! Error measures of the validation scenes against their exact solutions or published data,
 //! shared by the tests and the study command.
 
+pub mod interpolate;
 pub mod jet;
 pub mod noise;
 pub mod reference;
+pub mod series;
 pub mod vorticity;
 
-use crate::output::SeriesRow;
+pub use interpolate::Interpolator;
+pub use series::SeriesRow;
+
 use crate::sph::{Kind, Snapshot};
 
 /// Relative L2 error of the fluid's u against the steady plane Poiseuille profile

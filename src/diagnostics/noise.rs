@@ -1,51 +1,8 @@
 //! Measures of the two classic SPH failures, on a snapshot: pressure noise (weakly compressible
 //! SPH without density diffusion) and particle clumping (the tensile instability).
 
-use crate::sph::kernel::Kernel;
-use crate::sph::neighbours::{Axis, CellGrid};
+use super::interpolate::{Binned, Interpolator};
 use crate::sph::{Kind, Snapshot};
-
-/// Particles of a snapshot binned for queries within `range` (minimum image on `periodic`
-/// axes, whose extents are then the given periods).
-struct Binned {
-    grid: CellGrid,
-    /// Sorted position k holds snapshot particle `index[k]`.
-    index: Vec<usize>,
-    x: Vec<f64>,
-    y: Vec<f64>,
-}
-
-impl Binned {
-    fn new(s: &Snapshot, keep: impl Fn(usize) -> bool, range: f64, period: [Option<[f64; 2]>; 2]) -> Self {
-        let keep: Vec<usize> = (0..s.len()).filter(|&i| keep(i)).collect();
-        let axis = |c: &[f64], p: Option<[f64; 2]>| match p {
-            Some([a, b]) => Axis::new(a, b, range, true),
-            None => {
-                let (lo, hi) = keep
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &i| (l.min(c[i]), h.max(c[i])));
-                Axis::new(lo - range, hi + range, range, false)
-            }
-        };
-        let mut grid = CellGrid::new(axis(&s.x, period[0]), axis(&s.y, period[1]));
-        grid.set_range(range);
-        let (x, y): (Vec<f64>, Vec<f64>) = keep.iter().map(|&i| (s.x[i], s.y[i])).unzip();
-        let order = grid.sort(&x, &y).to_vec();
-        let index: Vec<usize> = order.iter().map(|&o| keep[o as usize]).collect();
-        Binned {
-            grid,
-            x: index.iter().map(|&i| s.x[i]).collect(),
-            y: index.iter().map(|&i| s.y[i]).collect(),
-            index,
-        }
-    }
-
-    /// Calls `f(j, r)` for each binned particle j (snapshot index) within `radius` of (px, py).
-    fn near(&self, px: f64, py: f64, radius: f64, mut f: impl FnMut(usize, f64)) {
-        self.grid
-            .for_each_near_point(px, py, &self.x, &self.y, radius, |b, _, _, r2| f(self.index[b], r2.sqrt()));
-    }
-}
 
 /// Pressure noise: the RMS of p_a - <p>_a over fluid particles with full kernel support in
 /// the fluid, divided by `scale`, where <p>_a = sum_b p_b W_ab / sum_b W_ab is the
@@ -55,18 +12,12 @@ impl Binned {
 /// noisy or not. The smoothing reproduces a linear field (a hydrostatic one) exactly on a
 /// symmetric neighbourhood, so what remains is the particle-scale noise.
 pub fn pressure_noise(s: &Snapshot, h: f64, dx: f64, scale: f64) -> f64 {
-    let kernel = Kernel::new(h);
-    let bins = Binned::new(s, |i| s.kind[i] == Kind::Fluid, kernel.support(), [None; 2]);
+    let ip = Interpolator::over(s, h, |i| s.kind[i] == Kind::Fluid);
     let (mut sum, mut n) = (0.0, 0usize);
     for a in (0..s.len()).filter(|&i| s.kind[i] == Kind::Fluid) {
-        let (mut sw, mut swp) = (0.0, 0.0);
-        bins.near(s.x[a], s.y[a], kernel.support(), |b, r| {
-            let w = kernel.w(r);
-            sw += w;
-            swp += w * s.p[b];
-        });
+        let (sw, smooth) = ip.pressure(s.x[a], s.y[a]);
         if sw * dx * dx >= 0.95 {
-            sum += (s.p[a] - swp / sw).powi(2);
+            sum += (s.p[a] - smooth).powi(2);
             n += 1;
         }
     }
@@ -98,9 +49,9 @@ pub fn clumping(
     let (mut n, mut min, mut below) = (0usize, f64::INFINITY, 0usize);
     for a in (0..s.len()).filter(|&i| s.kind[i] == Kind::Fluid && pick(i)) {
         let mut nearest = reach;
-        bins.near(s.x[a], s.y[a], reach, |b, r| {
-            if b != a {
-                nearest = nearest.min(r);
+        bins.near(s.x[a], s.y[a], reach, |k, _, _, r2| {
+            if bins.index()[k] != a {
+                nearest = nearest.min(r2.sqrt());
             }
         });
         n += 1;

@@ -4,7 +4,7 @@
 //! registry (to add a scene: one entry with its measure and, where the geometry must follow
 //! dx, its resize rule).
 
-use crate::output::SeriesRow;
+use super::SeriesRow;
 use crate::scene::Scene;
 use crate::sph::{JetExit, Snapshot, Solver};
 

@@ -5,42 +5,31 @@
 
 use rayon::prelude::*;
 
-use crate::sph::kernel::Kernel;
-use crate::sph::neighbours::{Axis, CellGrid};
-use crate::sph::{Kind, Snapshot};
+use super::interpolate::Interpolator;
+use crate::sph::Snapshot;
 
 /// Vorticity (1/s) of every particle of `s` (0 for walls, and where the neighbours do not span
 /// two dimensions), from the fluid and buffer particles within 2h. V_b = 1 / rho_b: the
 /// renormalisation cancels any common factor of the volumes (the mass, here unknown).
 pub fn vorticity(s: &Snapshot, h: f64) -> Vec<f64> {
-    let kernel = Kernel::new(h);
-    let support = kernel.support();
-    let keep: Vec<usize> = (0..s.len()).filter(|&i| s.kind[i] != Kind::Wall).collect();
     let mut out = vec![0.0; s.len()];
-    if keep.is_empty() {
+    let ip = Interpolator::new(s, h);
+    let (bins, kernel) = (ip.bins(), ip.kernel());
+    if bins.is_empty() {
         return out;
     }
-    let (x0, x1) = bounds(keep.iter().map(|&i| s.x[i]));
-    let (y0, y1) = bounds(keep.iter().map(|&i| s.y[i]));
-    let mut grid = CellGrid::new(
-        Axis::new(x0 - support, x1 + support, support, false),
-        Axis::new(y0 - support, y1 + support, support, false),
-    );
-    grid.set_range(support);
-    let kx: Vec<f64> = keep.iter().map(|&i| s.x[i]).collect();
-    let ky: Vec<f64> = keep.iter().map(|&i| s.y[i]).collect();
-    let order: Vec<usize> = grid.sort(&kx, &ky).iter().map(|&o| keep[o as usize]).collect();
-    let by = |f: &[f64]| order.iter().map(|&i| f[i]).collect::<Vec<f64>>();
-    let (x, y, u, v) = (by(&s.x), by(&s.y), by(&s.u), by(&s.v));
-    let vol: Vec<f64> = order.iter().map(|&i| 1.0 / s.rho[i]).collect();
-    let w: Vec<f64> = (0..order.len())
+    let support = kernel.support();
+    let (u, v, rho) = ip.velocity_density();
+    let vol: Vec<f64> = rho.iter().map(|r| 1.0 / r).collect();
+    let w: Vec<f64> = (0..bins.len())
         .into_par_iter()
         .with_min_len(1024)
         .map(|a| {
             // a_ij = sum V F r_i r_j (r = r_a - r_b, grad_a W = r F, r_b - r_a = -r): A = -a.
             let (mut axx, mut axy, mut ayy) = (0.0, 0.0, 0.0);
             let (mut gux, mut guy, mut gvx, mut gvy) = (0.0, 0.0, 0.0, 0.0);
-            grid.for_each_near_point(x[a], y[a], &x, &y, support, |b, rx, ry, r2| {
+            let (xa, ya) = bins.position(a);
+            bins.near(xa, ya, support, |b, rx, ry, r2| {
                 if r2 == 0.0 {
                     return;
                 }
@@ -64,19 +53,16 @@ pub fn vorticity(s: &Snapshot, h: f64) -> Vec<f64> {
             dv_dx - du_dy
         })
         .collect();
-    for (k, &i) in order.iter().enumerate() {
+    for (k, &i) in bins.index().iter().enumerate() {
         out[i] = w[k];
     }
     out
 }
 
-fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sph::Kind;
 
     fn lattice(n: usize, dx: f64, vel: impl Fn(f64, f64) -> (f64, f64)) -> Snapshot {
         let mut s = Snapshot::default();

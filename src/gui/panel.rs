@@ -12,6 +12,7 @@ use super::Options;
 use super::fit_rect;
 use super::plots::{JetAxis, JetProfile, Probe};
 use crate::app::{Command, Frame, Status};
+use crate::diagnostics::Interpolator;
 use crate::render::field::{self, Field};
 use crate::render::frames::bounds;
 use crate::render::gpu::legend_rect;
@@ -128,8 +129,11 @@ impl Panel {
             self.profile_at = None;
         }
         self.auto = field::auto_range(f.field, &f.snapshot.kind, &f.values);
-        for p in &mut self.probes {
-            p.sample(&f.snapshot, f.h);
+        if !self.probes.is_empty() {
+            let ip = Interpolator::new(&f.snapshot, f.h);
+            for p in &mut self.probes {
+                p.sample(&ip, f.snapshot.t);
+            }
         }
         // Jet sections cost a few milliseconds: twice a second is enough for the eye.
         if let (Some(axis), Some(exit), Some(u)) = (&self.axis, &f.stats.jet_exit, f.stats.jet_velocity)
@@ -548,7 +552,7 @@ impl Panel {
             let w = self.view.transform(fit).to_world([(p.x * ppp) as f64, (p.y * ppp) as f64]);
             let mut probe = Probe::new(w);
             if let Some(f) = frame {
-                probe.sample(&f.snapshot, f.h);
+                probe.sample(&Interpolator::new(&f.snapshot, f.h), f.snapshot.t);
             }
             self.probes.push(probe);
         }

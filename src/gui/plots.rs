@@ -94,13 +94,13 @@ impl Probe {
         Probe { at, series: Vec::new() }
     }
 
-    /// Samples `s` (once per snapshot time).
-    pub fn sample(&mut self, s: &Snapshot, h: f64) {
-        if self.series.last().is_some_and(|r| r[0] >= s.t) {
+    /// Samples the state at time `t` interpolated by `ip` (once per time).
+    pub fn sample(&mut self, ip: &Interpolator, t: f64) {
+        if self.series.last().is_some_and(|r| r[0] >= t) {
             return;
         }
-        if let Some((u, v, c)) = jet::probe(s, h, self.at[0], self.at[1]) {
-            self.series.push([s.t, u, v, c]);
+        if let Some((u, v, c)) = ip.at(self.at[0], self.at[1]) {
+            self.series.push([t, u, v, c]);
         }
         if self.series.len() > MAX_SAMPLES {
             let kept: Vec<[f64; 4]> = self.series.iter().step_by(2).copied().collect();

@@ -1,5 +1,5 @@
-//! CSV tables: snapshot files (one row per particle) and `series.csv` rows, plus a reader
-//! for snapshot files so tests and diagnostics can load what a run wrote.
+//! Snapshot CSV files (one row per particle), and their reader so tests and diagnostics can
+//! load what a run wrote.
 
 use std::fs;
 use std::io::{self, Write};
@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
 
-use super::{INDEX_HEADER, SNAPSHOT_HEADER, SeriesRow, write_f64};
+use super::{INDEX_HEADER, SNAPSHOT_HEADER, write_f64};
 use crate::sph::snapshot::{Kind, Snapshot};
 
 /// Writes the header and one row per particle of `s` (lengths already checked).
@@ -22,51 +22,6 @@ pub(super) fn write_snapshot<W: Write>(w: &mut W, s: &Snapshot) -> io::Result<()
         w.write_all(b"\n")?;
     }
     Ok(())
-}
-
-/// Writes one line of `series.csv`, fields in [`super::SERIES_HEADER`] order.
-pub(super) fn write_series_row<W: Write>(w: &mut W, r: &SeriesRow) -> io::Result<()> {
-    write_f64(w, r.t)?;
-    w.write_all(b",")?;
-    write_f64(w, r.dt)?;
-    write!(w, ",{},{}", r.steps, r.n_fluid)?;
-    for x in
-        [r.kinetic_energy, r.mass_in, r.mass_out, r.max_abs_density_error, r.mass_total, r.c0, r.max_speed]
-    {
-        w.write_all(b",")?;
-        write_f64(w, x)?;
-    }
-    write!(w, ",{},{}", r.created, r.deleted)?;
-    for x in [r.mass_jet, r.jet_velocity, r.jet_position] {
-        w.write_all(b",")?;
-        write_f64(w, x)?;
-    }
-    write!(w, ",{}", r.wall_contacts)?;
-    w.write_all(b"\n")
-}
-
-/// Writes one line of `jet.csv`, fields in [`super::JET_HEADER`] order.
-pub(super) fn write_jet_row<W: Write>(w: &mut W, r: &super::JetRow) -> io::Result<()> {
-    let c = &r.section;
-    let f = [
-        r.t,
-        c.s,
-        c.u_max,
-        c.half_width,
-        c.tracer_half_width,
-        c.y_max,
-        c.tracer_centroid,
-        r.momentum_flux,
-        r.jet_velocity,
-        r.jet_position,
-    ];
-    for (k, x) in f.iter().enumerate() {
-        if k > 0 {
-            w.write_all(b",")?;
-        }
-        write_f64(w, *x)?;
-    }
-    w.write_all(b"\n")
 }
 
 /// Reads a snapshot CSV written by [`super::OutputDir::write_snapshot`].

@@ -3,10 +3,11 @@
 //!
 //! Layout of an output folder `DIR` (see [`OutputDir`]):
 //! - `DIR/series.csv`: one [`SeriesRow`] per line, flushed after each row, so a run killed
-//!   midway keeps the rows written so far.
+//!   midway keeps the rows written so far (columns: [`columns::SERIES`]).
 //! - `DIR/summary.json`: the [`Summary`], pretty JSON.
 //! - `DIR/jet.csv` (scenes with a nozzle): one [`JetRow`] per station along the jet's axis and
-//!   output interval: centreline velocity, half-widths, trajectory and momentum flux.
+//!   output interval: centreline velocity, half-widths, trajectory and momentum flux
+//!   (columns: [`columns::JET`]).
 //! - `DIR/snapshots/NNNNNN.csv` and `DIR/snapshots/NNNNNN.vtp`: one [`Snapshot`] each,
 //!   numbered from `000000` in writing order.
 //! - `DIR/snapshots/index.csv` (`file,t`) and `DIR/snapshots/snapshots.pvd` (a ParaView
@@ -17,71 +18,30 @@
 //! back the same bits; non-finite values appear as `NaN`, `inf`, `-inf` (which Rust, Python
 //! and NumPy parse).
 
+mod columns;
 mod csv;
 mod summary;
 mod vtk;
 
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use serde::Serialize;
 
+use crate::diagnostics::SeriesRow;
+use crate::diagnostics::jet::JetRow;
 use crate::sph::snapshot::Snapshot;
+use columns::Columns;
 
 pub use csv::read_snapshot_csv;
 pub use summary::Summary;
-
-/// Header line of `series.csv`, in the field order of [`SeriesRow`].
-pub const SERIES_HEADER: &str = "t,dt,steps,n_fluid,kinetic_energy,mass_in,mass_out,\
-                                 max_abs_density_error,mass_total,c0,max_speed,created,deleted,\
-                                 mass_jet,jet_velocity,jet_position,wall_contacts";
 
 /// Header line of every snapshot CSV file.
 pub const SNAPSHOT_HEADER: &str = "id,kind,x,y,u,v,p,rho,tracer";
 
 /// Header line of `snapshots/index.csv`.
 pub const INDEX_HEADER: &str = "file,t";
-
-/// Global quantities at one instant: one line of `series.csv`.
-#[derive(Debug, Clone, Serialize)]
-pub struct SeriesRow {
-    /// Simulated time (s).
-    pub t: f64,
-    /// Current time step (s).
-    pub dt: f64,
-    /// Steps taken so far.
-    pub steps: u64,
-    /// Number of fluid particles.
-    pub n_fluid: usize,
-    /// Kinetic energy of the fluid (J per metre of depth in 2D).
-    pub kinetic_energy: f64,
-    /// Mass that entered through inflows so far (kg/m).
-    pub mass_in: f64,
-    /// Mass that left through outflows so far (kg/m).
-    pub mass_out: f64,
-    /// max |rho - rho0| / rho0 over fluid particles (the weak-compressibility check).
-    pub max_abs_density_error: f64,
-    /// Total fluid mass now (kg/m).
-    pub mass_total: f64,
-    /// Numerical speed of sound (m/s).
-    pub c0: f64,
-    /// Largest fluid particle speed (m/s).
-    pub max_speed: f64,
-    /// Particles created so far (inlet buffers refilled, lanes opened).
-    pub created: u64,
-    /// Particles deleted so far (past outlets, lost through open sides, lanes closed).
-    pub deleted: u64,
-    /// Mass that entered through the nozzle so far (kg/m), part of `mass_in`.
-    pub mass_jet: f64,
-    /// The nozzle's velocity set-point (m/s) and slot centre (m); NaN without a nozzle.
-    pub jet_velocity: f64,
-    pub jet_position: f64,
-    /// Fluid particles put back on a wall line so far, once a step each (the walls'
-    /// no-penetration condition, `Solver::hold_off_walls`): 0 where the dummies alone held.
-    pub wall_contacts: u64,
-}
 
 /// An output folder being written by a run. Creating it makes the folders; each method
 /// writes one kind of file and leaves it complete (flushed) on return.
@@ -94,28 +54,16 @@ pub struct OutputDir {
     dir: PathBuf,
     /// `None` when snapshots are off.
     snapshots: Option<SnapshotSeries>,
-    /// Opened (truncated, header written) by the first [`OutputDir::write_series_row`].
-    series: Option<BufWriter<File>>,
-    /// Likewise, by the first [`OutputDir::write_jet_rows`].
-    jet: Option<BufWriter<File>>,
+    series: Table<SeriesRow>,
+    jet: Table<JetRow>,
 }
 
-/// Header line of `jet.csv`, in the field order of [`JetRow`].
-pub const JET_HEADER: &str =
-    "t,s,u_max,half_width,tracer_half_width,y_max,tracer_centroid,momentum_flux,jet_velocity,jet_position";
-
-/// One cross-section of the jet at one instant: one line of `jet.csv`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct JetRow {
-    /// Simulated time (s).
-    pub t: f64,
-    /// The section at distance `section.s` from the nozzle's exit along its axis.
-    pub section: crate::diagnostics::jet::Section,
-    /// Kinematic momentum flux, integral of u_s (u_s - Ua) across the jet (m^3/s^2).
-    pub momentum_flux: f64,
-    /// The nozzle's set-points then.
-    pub jet_velocity: f64,
-    pub jet_position: f64,
+/// A CSV file of rows: created (truncated, header written) by the first append.
+#[derive(Debug)]
+struct Table<R: 'static> {
+    path: PathBuf,
+    columns: Columns<R>,
+    file: Option<BufWriter<File>>,
 }
 
 /// State of the snapshot series: the folder, the open index file and what the .pvd lists.
@@ -149,7 +97,12 @@ impl OutputDir {
         } else {
             None
         };
-        Ok(Self { dir: dir.to_path_buf(), snapshots, series: None, jet: None })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            snapshots,
+            series: Table::new(dir.join("series.csv"), columns::SERIES),
+            jet: Table::new(dir.join("jet.csv"), columns::JET),
+        })
     }
 
     /// The output folder.
@@ -195,42 +148,14 @@ impl OutputDir {
         series.write_pvd()
     }
 
-    /// Appends `r` to `series.csv`, creating it (with its header) on the first call, and
-    /// flushes.
-    /// Appends rows to `jet.csv` (created with its header on the first call), flushed.
-    pub fn write_jet_rows(&mut self, rows: &[JetRow]) -> Result<()> {
-        let path = self.dir.join("jet.csv");
-        if self.jet.is_none() {
-            let mut w = File::create(&path)
-                .map(BufWriter::new)
-                .with_context(|| format!("creating {}", path.display()))?;
-            writeln!(w, "{JET_HEADER}").with_context(|| format!("writing {}", path.display()))?;
-            self.jet = Some(w);
-        }
-        let w = self.jet.as_mut().expect("opened above");
-        rows.iter()
-            .try_for_each(|r| csv::write_jet_row(w, r))
-            .and_then(|()| w.flush())
-            .with_context(|| format!("writing {}", path.display()))
+    /// Appends `r` to `series.csv` (created with its header on the first call), flushed.
+    pub fn write_series_row(&mut self, r: &SeriesRow) -> Result<()> {
+        self.series.append(std::slice::from_ref(r))
     }
 
-    pub fn write_series_row(&mut self, r: &SeriesRow) -> Result<()> {
-        let path = self.dir.join("series.csv");
-        if self.series.is_none() {
-            let mut w = OpenOptions::new()
-                .write(true)
-                .create(true)
-                .truncate(true)
-                .open(&path)
-                .map(BufWriter::new)
-                .with_context(|| format!("creating {}", path.display()))?;
-            writeln!(w, "{SERIES_HEADER}").with_context(|| format!("writing {}", path.display()))?;
-            self.series = Some(w);
-        }
-        let w = self.series.as_mut().expect("opened above");
-        csv::write_series_row(w, r)
-            .and_then(|()| w.flush())
-            .with_context(|| format!("writing {}", path.display()))
+    /// Appends rows to `jet.csv` (created with its header on the first call), flushed.
+    pub fn write_jet_rows(&mut self, rows: &[JetRow]) -> Result<()> {
+        self.jet.append(rows)
     }
 
     /// Writes `summary.json` (pretty JSON; non-finite floats become `null`). The file is
@@ -241,6 +166,30 @@ impl OutputDir {
             serde_json::to_writer_pretty(&mut *w, s).map_err(io::Error::other)?;
             writeln!(w)
         })
+    }
+}
+
+impl<R> Table<R> {
+    fn new(path: PathBuf, columns: Columns<R>) -> Self {
+        Table { path, columns, file: None }
+    }
+
+    /// Appends `rows`, creating the file with its header first if this is the first call.
+    fn append(&mut self, rows: &[R]) -> Result<()> {
+        let path = &self.path;
+        if self.file.is_none() {
+            let mut w = File::create(path)
+                .map(BufWriter::new)
+                .with_context(|| format!("creating {}", path.display()))?;
+            writeln!(w, "{}", columns::header(self.columns))
+                .with_context(|| format!("writing {}", path.display()))?;
+            self.file = Some(w);
+        }
+        let w = self.file.as_mut().expect("opened above");
+        rows.iter()
+            .try_for_each(|r| columns::write_row(w, self.columns, r))
+            .and_then(|()| w.flush())
+            .with_context(|| format!("writing {}", path.display()))
     }
 }
 

@@ -1,0 +1,17 @@
+//! Jet diagnostics: cross-sections by SPH interpolation on probe lines across the axis, the
+//! momentum flux, power-law fits and the laminar similarity laws they are compared with.
+
+mod axis;
+mod fits;
+mod flux;
+mod rows;
+mod section;
+mod theory;
+
+pub use super::interpolate::{Interpolator, Sample};
+pub use axis::{ambient_speed, stations};
+pub use fits::{PowerLaw, fit_power_laws};
+pub use flux::{momentum_flux, momentum_flux_particles, nozzle_momentum_flux};
+pub use rows::{JetRow, rows};
+pub use section::{MeanProfiles, Section, section, section_in_current};
+pub use theory::{WALL_JET_MOMENTUM_DECAY, bickley, wall_jet_local_exponents, wall_jet_momentum_ratio};
