@@ -1,13 +1,12 @@
-//! The solver thread of the live app: it owns the [`Solver`], steps it as fast as it can (or
-//! paced to a real-time factor), applies [`Command`]s between steps and publishes [`Frame`]s
-//! over a channel of capacity 1 that never blocks it: a frame the GUI has not taken yet is
-//! replaced by the newer one. No GUI types: the window, a test or a script drive it alike.
+//! The solver thread of the live app: it owns a [`Run`] (the solver and its output clock, as
+//! a headless run steps it), steps it as fast as it can or paced to a real-time factor,
+//! applies [`Command`]s between steps and publishes [`Frame`]s over a channel of capacity 1
+//! that never blocks it (a frame not yet taken is replaced by the newer one). No GUI types:
+//! the window, a test or a script drive it alike.
 //!
-//! The thread steps exactly as a headless run does (every step ends at or before the next
-//! output time), and a jet set-point change asked at time t is scheduled for t + dt (the next
-//! step is shortened to end there, as a schedule entry shortens it in a headless run) and
-//! applied then: so the scene it saves, with the changes as its schedule, replays the session
-//! bit for bit.
+//! A jet set-point change asked at time t is applied at t + dt (the next step ends there, as
+//! a schedule entry ends a headless step), so the scene saved with the changes as its
+//! schedule replays the session bit for bit.
 
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};

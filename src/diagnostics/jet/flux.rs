@@ -49,10 +49,9 @@ pub fn momentum_flux(
 /// The jet's kinematic momentum flux J = integral of u_s (u_s - u_a) dn across the axis at
 /// distance `s`, summed over the particles themselves: J = sum_i V_i u_s (u_s - u_a) / (2 dx)
 /// over the fluid particles of a slab 2 dx thick centred on the station, within `reach` of
-/// the axis, whose excess u_s - u_a is above 1 % of the slab's peak (V_i = dx^2). Unlike the
-/// kernel-interpolated [`momentum_flux`] it is unbiased where the jet is only a few particles
-/// wide: smoothing a slot-wide top hat by the kernel takes about 15 % off the integral of its
-/// square at b = 4 dx.
+/// the axis, whose excess u_s - u_a is above 1 % of the slab's peak (V_i = dx^2). Unlike
+/// [`momentum_flux`] it is unbiased where the jet is a few particles wide (the kernel's
+/// smoothing takes about 15 % off a top hat's integral of u^2 at b = 4 dx).
 pub fn momentum_flux_particles(
     snap: &Snapshot,
     dx: f64,

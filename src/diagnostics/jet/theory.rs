@@ -20,18 +20,11 @@ pub const WALL_JET_MOMENTUM_DECAY: f64 = 3.147_48;
 /// ```text
 /// J(x) / J_inf = 1 + c (nu^2 / (J_inf x))^(1/3),   c = (3 sqrt 3 / 2) (3.302 / 3)^2 = 3.147.
 /// ```
-/// Bickley's jet entrains Q = 3.302 (J nu x)^(1/3); outside it the potential flow of a line sink
-/// beside a wall, psi = A r^(1/3) cos(theta / 3 + pi / 3) with A = 3.302 (J nu)^(1/3) (J for
-/// J_inf, to this order; theta
-/// from the axis, the wall at theta = pi / 2), reaches the jet running back towards the wall
-/// (u_x = -(sqrt 3 / 2) (A / 3) x^(-2/3) beside it), so the jet takes in negative momentum as it
-/// entrains. Across a whole section int (u^2 + p / rho) dy is conserved; the outer flow's share,
-/// int (u_x^2 - u_y^2) / 2 dy with Bernoulli's p, is -(3 sqrt 3 / 2) (A / 3)^2 x^(-1/3), so the
-/// jet's own flux falls towards J_inf as x^(-1/3) (the decay of momentum flux in submerged jets
-/// that W. Schneider analysed, J. Fluid Mech. 154, 1985; the constant derived here, not checked
-/// against the paper). At Re = U0 b / nu = 30 and J = 0.8 U0^2 b it is 1.163 at 10 b and 1.103
-/// at 40 b: with Bickley's laws for the local J, u_max falls as x^(-0.364) to x^(-0.354) and the
-/// half-width grows as x^(0.682) to x^(0.677) over 10-40 b, not as x^(-1/3) and x^(2/3).
+/// The jet entrains from the potential flow of a line sink beside the wall,
+/// psi = A r^(1/3) cos(theta / 3 + pi / 3), A = 3.302 (J nu)^(1/3), which runs back towards the
+/// wall beside it: the jet takes in negative momentum and its own flux falls towards J_inf as
+/// x^(-1/3) (the decay W. Schneider analysed, J. Fluid Mech. 154, 1985; c derived here and
+/// checked by the test below). At Re = 30 it is 1.163 at 10 b and 1.103 at 40 b.
 pub fn wall_jet_momentum_ratio(j_inf: f64, nu: f64, x: f64) -> f64 {
     1.0 + WALL_JET_MOMENTUM_DECAY * (nu * nu / (j_inf * x)).cbrt()
 }

@@ -1,0 +1,70 @@
+//! The plots under the view: the jet's centreline velocity and half-width against the
+//! laminar law, and the probes' time series.
+
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+
+use super::Panel;
+
+impl Panel {
+    /// The jet's centreline velocity and half-width beside the probes' time series; the probes
+    /// alone, across the whole strip, in a scene without a nozzle (no jet axis to plot along).
+    pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
+        let h = (ui.available_height() - 4.0).max(60.0);
+        if self.axis.is_none() {
+            self.probe_plot(ui, h);
+            return;
+        }
+        ui.columns(3, |cols| {
+            let p = &self.profile;
+            let law = if p.effective_nu { "laminar law, nu = alpha h c0 / 8" } else { "laminar law" };
+            Plot::new("u_max")
+                .height(h)
+                .show_background(false)
+                .legend(Legend::default())
+                .x_axis_label("distance from the nozzle (m)")
+                .y_axis_label("centreline u (m/s)")
+                .show(&mut cols[0], |pl| {
+                    pl.line(Line::new("SPH", PlotPoints::from(p.u_max.clone())));
+                    pl.line(
+                        Line::new(law, PlotPoints::from(p.law_u_max.clone()))
+                            .style(LineStyle::dashed_loose()),
+                    );
+                });
+            Plot::new("half_width")
+                .height(h)
+                .show_background(false)
+                .legend(Legend::default())
+                .x_axis_label("distance from the nozzle (m)")
+                .y_axis_label("half-width (m)")
+                .show(&mut cols[1], |pl| {
+                    pl.line(Line::new("SPH", PlotPoints::from(p.half_width.clone())));
+                    pl.line(
+                        Line::new(law, PlotPoints::from(p.law_half_width.clone()))
+                            .style(LineStyle::dashed_loose()),
+                    );
+                });
+            self.probe_plot(&mut cols[2], h);
+        });
+    }
+
+    /// The probes' speed |u| and tracer against time.
+    pub(super) fn probe_plot(&self, ui: &mut egui::Ui, h: f32) {
+        Plot::new("probes")
+            .height(h)
+            .show_background(false)
+            .legend(Legend::default())
+            .x_axis_label("t (s)")
+            .y_axis_label("probe |u| (m/s), tracer")
+            .show(ui, |pl| {
+                for (k, pr) in self.probes.iter().enumerate() {
+                    let speed: Vec<[f64; 2]> = pr.series.iter().map(|r| [r[0], r[1].hypot(r[2])]).collect();
+                    let tracer: Vec<[f64; 2]> = pr.series.iter().map(|r| [r[0], r[3]]).collect();
+                    pl.line(Line::new(format!("P{} |u|", k + 1), PlotPoints::from(speed)));
+                    pl.line(
+                        Line::new(format!("P{} tracer", k + 1), PlotPoints::from(tracer))
+                            .style(LineStyle::dotted_loose()),
+                    );
+                }
+            });
+    }
+}
