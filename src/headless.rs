@@ -1,6 +1,6 @@
-//! The headless run: steps a solver to the scene's end time, writing series rows and
-//! snapshots every output interval, with a progress bar on a terminal and plain progress lines
-//! otherwise, and a summary at the end.
+//! The headless run: steps a [`Run`] to the scene's end time, writing its records (series
+//! row, snapshot, jet rows) at every output time, with a progress bar on a terminal and plain
+//! progress lines otherwise, and a summary at the end.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;

@@ -7,15 +7,35 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
 
-use super::{INDEX_HEADER, SNAPSHOT_HEADER, write_f64};
+use super::{INDEX_HEADER, write_f64};
 use crate::sph::snapshot::{Kind, Snapshot};
+
+/// A snapshot file's float columns, after `id,kind`: (name, the array, to fill it).
+type FloatColumn = (&'static str, fn(&Snapshot) -> &Vec<f64>, fn(&mut Snapshot) -> &mut Vec<f64>);
+
+pub(super) const FLOAT_COLUMNS: [FloatColumn; 7] = [
+    ("x", |s| &s.x, |s| &mut s.x),
+    ("y", |s| &s.y, |s| &mut s.y),
+    ("u", |s| &s.u, |s| &mut s.u),
+    ("v", |s| &s.v, |s| &mut s.v),
+    ("p", |s| &s.p, |s| &mut s.p),
+    ("rho", |s| &s.rho, |s| &mut s.rho),
+    ("tracer", |s| &s.tracer, |s| &mut s.tracer),
+];
+
+/// The header line of every snapshot CSV file: `id,kind,` and the float columns.
+pub fn snapshot_header() -> String {
+    let floats: Vec<&str> = FLOAT_COLUMNS.iter().map(|c| c.0).collect();
+    format!("id,kind,{}", floats.join(","))
+}
 
 /// Writes the header and one row per particle of `s` (lengths already checked).
 pub(super) fn write_snapshot<W: Write>(w: &mut W, s: &Snapshot) -> io::Result<()> {
-    writeln!(w, "{SNAPSHOT_HEADER}")?;
+    writeln!(w, "{}", snapshot_header())?;
+    let cols: Vec<&Vec<f64>> = FLOAT_COLUMNS.iter().map(|c| (c.1)(s)).collect();
     for i in 0..s.id.len() {
         write!(w, "{},{}", s.id[i], s.kind[i].name())?;
-        for col in [&s.x, &s.y, &s.u, &s.v, &s.p, &s.rho, &s.tracer] {
+        for col in &cols {
             w.write_all(b",")?;
             write_f64(w, col[i])?;
         }
@@ -33,8 +53,9 @@ pub fn read_snapshot_csv(path: &Path) -> Result<Snapshot> {
     let text = fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("");
-    if header != SNAPSHOT_HEADER {
-        bail!("{}: header is {header:?}, expected {SNAPSHOT_HEADER:?}", path.display());
+    let expected = snapshot_header();
+    if header != expected {
+        bail!("{}: header is {header:?}, expected {expected:?}", path.display());
     }
     let mut s = Snapshot { t: index_time(path).unwrap_or(0.0), ..Snapshot::default() };
     for (i, line) in lines.enumerate() {
@@ -49,25 +70,22 @@ pub fn read_snapshot_csv(path: &Path) -> Result<Snapshot> {
 /// Parses one particle row onto the arrays of `s`.
 fn parse_row(line: &str, s: &mut Snapshot) -> Result<()> {
     let f: Vec<&str> = line.split(',').collect();
-    if f.len() != 9 {
-        bail!("{} fields, expected 9", f.len());
+    let n = 2 + FLOAT_COLUMNS.len();
+    if f.len() != n {
+        bail!("{} fields, expected {n}", f.len());
     }
     let id = f[0].parse::<u64>().map_err(|e| anyhow!("id {:?}: {e}", f[0]))?;
     let kind = parse_kind(f[1]).ok_or_else(|| anyhow!("unknown kind {:?}", f[1]))?;
-    let mut v = [0.0; 7];
+    let mut v = [0.0; FLOAT_COLUMNS.len()];
     for (k, slot) in v.iter_mut().enumerate() {
         let field = f[k + 2];
         *slot = field.parse::<f64>().map_err(|e| anyhow!("column {}: {field:?}: {e}", k + 3))?;
     }
     s.id.push(id);
     s.kind.push(kind);
-    s.x.push(v[0]);
-    s.y.push(v[1]);
-    s.u.push(v[2]);
-    s.v.push(v[3]);
-    s.p.push(v[4]);
-    s.rho.push(v[5]);
-    s.tracer.push(v[6]);
+    for (c, x) in FLOAT_COLUMNS.iter().zip(v) {
+        (c.2)(s).push(x);
+    }
     Ok(())
 }
 

@@ -34,11 +34,8 @@ use crate::diagnostics::jet::JetRow;
 use crate::sph::snapshot::Snapshot;
 use columns::Columns;
 
-pub use csv::read_snapshot_csv;
+pub use csv::{read_snapshot_csv, snapshot_header};
 pub use summary::Summary;
-
-/// Header line of every snapshot CSV file.
-pub const SNAPSHOT_HEADER: &str = "id,kind,x,y,u,v,p,rho,tracer";
 
 /// Header line of `snapshots/index.csv`.
 pub const INDEX_HEADER: &str = "file,t";
@@ -203,17 +200,8 @@ impl SnapshotSeries {
 /// Errors unless every per-particle array of `s` has `s.id.len()` entries.
 fn check_lengths(s: &Snapshot) -> Result<()> {
     let n = s.id.len();
-    let lens = [
-        ("kind", s.kind.len()),
-        ("x", s.x.len()),
-        ("y", s.y.len()),
-        ("u", s.u.len()),
-        ("v", s.v.len()),
-        ("p", s.p.len()),
-        ("rho", s.rho.len()),
-        ("tracer", s.tracer.len()),
-    ];
-    for (name, len) in lens {
+    let floats = csv::FLOAT_COLUMNS.iter().map(|c| (c.0, (c.1)(s).len()));
+    for (name, len) in std::iter::once(("kind", s.kind.len())).chain(floats) {
         if len != n {
             bail!("snapshot at step {}: {name} has {len} entries, id has {n}", s.step);
         }
