@@ -1,0 +1,212 @@
+//! One simulation: the particles, the neighbour grid and the scratch buffers of the scheme,
+//! stepped by [`Solver::step`]: neighbours -> sums -> integrate -> stability checks.
+//!
+//! build.rs constructs it, step.rs steps it, nozzle.rs holds the jet's controls and
+//! schedule, checks.rs the stability checks.
+
+mod build;
+mod checks;
+mod nozzle;
+mod step;
+
+use rayon::prelude::*;
+
+use super::equations::Model;
+use super::integrator::State;
+use super::neighbours::CellGrid;
+use super::open_boundary;
+use super::particles::{Particles, PermuteScratch};
+use super::snapshot::{Kind, Snapshot};
+use crate::scene::{Integrator, Scene, Side};
+
+pub use checks::{Instability, MAX_DENSITY_ERROR, MIN_FLUID_SHARE};
+
+/// Totals over the fluid, for series.csv and the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Totals {
+    pub n_fluid: usize,
+    pub mass: f64,
+    pub kinetic_energy: f64,
+    pub max_speed: f64,
+    pub max_abs_density_error: f64,
+}
+
+/// Counters of the work done, for throughput figures.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Work {
+    /// Fluid particles times right-hand-side evaluations.
+    pub particle_updates: u64,
+    pub rhs_evaluations: u64,
+    /// Seconds spent binning particles, in the two neighbour passes, and in the updates.
+    pub time_neighbours: f64,
+    pub time_sums: f64,
+    pub time_integrate: f64,
+}
+
+/// Where a jet issues from its nozzle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JetExit {
+    /// Centre of the exit (m).
+    pub centre: [f64; 2],
+    /// Unit vector along the jet's axis, into the domain.
+    pub direction: [f64; 2],
+    /// Slot width b (m).
+    pub width: f64,
+}
+
+/// A running simulation.
+pub struct Solver {
+    pub parts: Particles,
+    model: Model,
+    grid: CellGrid,
+    integrator: Integrator,
+    cfl: f64,
+    domain: ([f64; 2], [f64; 2]),
+    sides: [Side; 4],
+    t: f64,
+    step: u64,
+    dt: f64,
+    /// Width added to the kernel support in the cells of the coming step, and of this one.
+    skin: f64,
+    skin_used: f64,
+    /// Positions when the lists were last built, and the largest displacement from them
+    /// at the start of this step: lists are kept over steps while it stays within the skin.
+    built_at: Vec<[f64; 2]>,
+    moved: f64,
+    /// Displacement bound of the last step (for deciding whether its successor fits).
+    last_reach: f64,
+    mass_in: f64,
+    mass_out: f64,
+    /// Mass in through the nozzle (part of mass_in), and particles created and deleted.
+    mass_jet: f64,
+    created: u64,
+    deleted: u64,
+    /// Fluid particles put back on a wall line (see [`Solver::hold_off_walls`]).
+    wall_contacts: u64,
+    work: Work,
+    // Scratch, reused every step.
+    aux: Vec<[f64; 4]>,
+    vol: Vec<f64>,
+    rates: Vec<[f64; 3]>,
+    s0: Vec<State>,
+    acc: Vec<State>,
+    scratch: PermuteScratch,
+    shift: Vec<[f64; 2]>,
+    shifting: bool,
+    /// K of the shifting displacement (see [`super::equations::shifting`]).
+    shifting_strength: f64,
+    dx: f64,
+    /// Fluid particles at the start (the drain check's reference).
+    n_fluid0: usize,
+    /// Time integral of the fluid's volume over the start's (m^2 s), the integral part of a
+    /// tank's volume hold ([`open_boundary::hold_discharge`]).
+    excess_integral: f64,
+    zones: Vec<open_boundary::Zone>,
+    open_sides: Vec<open_boundary::Side>,
+    imposed: open_boundary::ImposedPressure,
+    /// The scene as built (the jet's geometry and the sound-speed rule's inputs).
+    scene: Scene,
+    /// The schedule's next change to apply.
+    next_change: usize,
+    /// What the solver changed on its own (the sound speed following the jet), for the user.
+    notes: Vec<String>,
+}
+
+impl Solver {
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// The last step's dt (0 before the first step).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    pub fn c0(&self) -> f64 {
+        self.model.c0
+    }
+    pub fn h(&self) -> f64 {
+        self.model.kernel.h()
+    }
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    pub fn work(&self) -> Work {
+        self.work
+    }
+    pub fn mass_in(&self) -> f64 {
+        self.mass_in
+    }
+    pub fn mass_out(&self) -> f64 {
+        self.mass_out
+    }
+    /// Mass that entered through the nozzle (kg/m), part of [`Self::mass_in`].
+    pub fn mass_jet(&self) -> f64 {
+        self.mass_jet
+    }
+    /// Particles created (buffers refilled, nozzle lanes opened) and deleted so far.
+    pub fn created(&self) -> u64 {
+        self.created
+    }
+    pub fn deleted(&self) -> u64 {
+        self.deleted
+    }
+    /// Fluid particles put back on a wall line so far, counted once a step each.
+    pub fn wall_contacts(&self) -> u64 {
+        self.wall_contacts
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        let mut s = self.parts.snapshot(self.t, self.step);
+        // Between list rebuilds positions run on past a periodic side (see `keeps_lists`).
+        let (ax, ay) = (self.grid.ax, self.grid.ay);
+        if ax.periodic || ay.periodic {
+            s.x.iter_mut().for_each(|x| *x = ax.wrap(*x));
+            s.y.iter_mut().for_each(|y| *y = ay.wrap(*y));
+        }
+        s
+    }
+
+    /// Fluid totals, summed in fixed chunks so the result is the same on any thread count.
+    pub fn totals(&self) -> Totals {
+        const CHUNK: usize = 4096;
+        let p = &self.parts;
+        let rho0 = self.model.rho0;
+        let partial: Vec<Totals> = (0..p.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut t = Totals::default();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(p.len()) {
+                    if p.kind[i] != Kind::Fluid {
+                        continue;
+                    }
+                    let v2 = p.u[i] * p.u[i] + p.v[i] * p.v[i];
+                    t.n_fluid += 1;
+                    t.mass += p.mass[i];
+                    t.kinetic_energy += 0.5 * p.mass[i] * v2;
+                    t.max_speed = t.max_speed.max(v2.sqrt());
+                    t.max_abs_density_error = t.max_abs_density_error.max((p.rho[i] - rho0).abs() / rho0);
+                }
+                t
+            })
+            .collect();
+        partial.iter().fold(Totals::default(), |a, b| Totals {
+            n_fluid: a.n_fluid + b.n_fluid,
+            mass: a.mass + b.mass,
+            kinetic_energy: a.kinetic_energy + b.kinetic_energy,
+            max_speed: a.max_speed.max(b.max_speed),
+            max_abs_density_error: a.max_abs_density_error.max(b.max_abs_density_error),
+        })
+    }
+
+    /// Takes the notes of what the solver changed on its own since the last call.
+    pub fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
+    }
+
+    /// The scene the solver was built from (the jet fields hold the initial set-points).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+}

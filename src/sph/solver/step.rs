@@ -1,0 +1,428 @@
+//! The step: neighbours -> sums -> integrate -> shifting -> walls -> checks -> open boundaries.
+
+use rayon::prelude::*;
+
+use super::{Instability, Solver};
+use crate::scene::Integrator;
+use crate::sph::equations;
+use crate::sph::integrator::{self, State};
+use crate::sph::open_boundary;
+use crate::sph::particles::Particles;
+use crate::sph::setup;
+use crate::sph::snapshot::Kind;
+
+/// Steps the neighbour skin is sized for where lists are kept over steps. `jetsph bench` at
+/// 100k particles (h/dx = 1.33): 4.17e6 particle-updates/s sized for 1 step, 4.55e6 for 2,
+/// 5.00e6 for 3, 4.95e6 for 4, 4.44e6 for 6 (longer lists cost more than the searches saved).
+const SKIN_STEPS: f64 = 3.0;
+
+impl Solver {
+    /// Sorts the particles by cell (for a range of 2h + skin) so neighbours are close in memory
+    /// and the grid serves every stage of the step.
+    fn sort_by_cell(&mut self) {
+        let t0 = std::time::Instant::now();
+        if self.keeps_lists() {
+            self.wrap_positions();
+        }
+        self.skin_used = self.skin;
+        self.grid.set_range(self.model.kernel.support() + self.skin);
+        let order = self.grid.sort(&self.parts.x, &self.parts.y);
+        self.parts.permute(order, &mut self.scratch);
+        self.grid.build_lists(&self.parts.x, &self.parts.y);
+        let p = &self.parts;
+        self.built_at.clear();
+        self.built_at.extend(p.x.iter().zip(&p.y).map(|(&x, &y)| [x, y]));
+        self.moved = 0.0;
+        self.work.time_neighbours += t0.elapsed().as_secs_f64();
+    }
+
+    /// Whether the neighbour lists may be kept from one step to the next: only where no
+    /// open boundary creates, deletes or re-kinds particles between steps. There positions
+    /// are wrapped into a periodic box only at a rebuild (the lists' image shifts assume
+    /// positions continuous since it), and snapshots wrap their copies.
+    fn keeps_lists(&self) -> bool {
+        self.zones.is_empty() && self.open_sides.is_empty()
+    }
+
+    /// Sorts and rebuilds the lists unless they still hold every pair within 2h: each
+    /// particle has moved less than half the skin since the build, with room for the coming
+    /// step (taken as long as the last; the step is cut to fit if it is longer). Keeping them
+    /// saves the neighbour search, a quarter of a step, on most steps of a validation scene.
+    fn refresh_neighbours(&mut self) {
+        if self.keeps_lists() && self.built_at.len() == self.parts.len() && self.step > 0 {
+            let t0 = std::time::Instant::now();
+            let (ax, ay, b) = (self.grid.ax, self.grid.ay, &self.built_at);
+            let p = &self.parts;
+            let d2 = (0..p.len())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|i| {
+                    let (dx, dy) = (ax.delta(p.x[i] - b[i][0]), ay.delta(p.y[i] - b[i][1]));
+                    dx * dx + dy * dy
+                })
+                .reduce(|| 0.0, f64::max);
+            self.moved = d2.sqrt();
+            self.work.time_neighbours += t0.elapsed().as_secs_f64();
+            if self.moved + 1.5 * self.last_reach <= 0.5 * self.skin_used {
+                return;
+            }
+        }
+        self.sort_by_cell();
+    }
+
+    /// One evaluation of the right-hand side at the current state into `self.rates`.
+    fn evaluate(&mut self) {
+        let t1 = std::time::Instant::now();
+        equations::volumes(&self.model, &self.parts, &mut self.vol);
+        equations::gradients_and_walls(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
+        let p = &mut self.parts;
+        for (i, aux) in self.aux.iter().enumerate() {
+            if p.kind[i] == Kind::Wall {
+                [p.p[i], p.rho[i], p.u[i], p.v[i]] = *aux;
+            }
+        }
+        equations::rates(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        open_boundary::balance_background(
+            &self.zones,
+            &self.parts,
+            &self.vol,
+            &self.grid,
+            self.model.kernel,
+            self.model.p_background,
+            self.dx,
+            &mut self.rates,
+        );
+        let t2 = std::time::Instant::now();
+        self.work.time_sums += (t2 - t1).as_secs_f64();
+        self.work.rhs_evaluations += 1;
+        self.work.particle_updates += self.parts.kind.iter().filter(|&&k| k == Kind::Fluid).count() as u64;
+    }
+
+    /// Replaces each fluid particle's state s by `f(i, s)` in place (pressure from the
+    /// equation of state). Positions are wrapped into the period only at the end of a step
+    /// (the neighbour lists' image shifts assume positions continuous since the last sort).
+    fn update(parts: &mut Particles, rho0: f64, c0: f64, f: impl Fn(usize, &State) -> State + Sync) {
+        let p = parts;
+        (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &mut p.rho, &mut p.p, &p.kind)
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (x, y, u, v, rho, pr, k))| {
+                if *k == Kind::Fluid {
+                    let s = f(i, &[*x, *y, *u, *v, *rho]);
+                    [*x, *y, *u, *v, *rho] = s;
+                    *pr = equations::pressure(s[4], rho0, c0);
+                }
+            });
+    }
+
+    fn state_of(p: &Particles, i: usize) -> State {
+        [p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i]]
+    }
+
+    /// Largest |v| and |a| over the fluid (rates must be current). Squares are compared and
+    /// one root taken at the end: libm's `hypot` per particle cost 3 % of a step.
+    fn maxima(&self) -> (f64, f64) {
+        let p = &self.parts;
+        let (v2, a2) = (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&i| p.kind[i] != Kind::Wall)
+            .map(|i| {
+                let r = &self.rates[i];
+                (p.u[i] * p.u[i] + p.v[i] * p.v[i], r[0] * r[0] + r[1] * r[1])
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        (v2.sqrt(), a2.sqrt())
+    }
+
+    /// Advances by one adaptive step, never past `t_max`. On instability the state is left as
+    /// it was found after the failing step and the reason returned.
+    pub fn step(&mut self, t_max: f64) -> Result<(), Instability> {
+        // Schedule changes apply at their time: the step before one ends on it.
+        let t_max = match self.apply_schedule() {
+            Some(t) if t < t_max => t,
+            _ => t_max,
+        };
+        self.follow_sound_speed();
+        self.finish_lane_ramps();
+        self.refresh_neighbours();
+        self.evaluate();
+        let (v_max, a_max) = self.maxima();
+        let h = self.model.kernel.h();
+        let mut dt = integrator::time_step(
+            self.cfl,
+            self.model.viscosity.dt_factor(),
+            h,
+            self.model.c0,
+            self.model.viscosity.nu(),
+            v_max,
+            a_max,
+        );
+        // Keep the step's displacement within a third of the neighbour skin (half is the
+        // limit; the margin covers stage velocities above the step-start ones), and size the
+        // next step's skin to what this one needed.
+        // Shifting adds at most 0.05 dx to a particle's displacement.
+        let shift = if self.shifting { 0.05 * self.dx } else { 0.0 };
+        // Where lists are kept over steps, the skin is sized for about three of them.
+        let reach = |dt: f64| dt * (v_max + a_max * dt) + shift;
+        let steps = if self.keeps_lists() { SKIN_STEPS } else { 1.0 };
+        self.skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, 0.5 * h);
+        // 1.5 reach within what is left of half the skin (the whole third of it after a build).
+        let room = (0.5 * self.skin_used - self.moved) / 1.5;
+        if reach(dt) > room {
+            let c = room - shift;
+            dt = dt.min(2.0 * c / (v_max + (v_max * v_max + 4.0 * a_max * c).sqrt()));
+        }
+        if self.t + dt > t_max {
+            dt = (t_max - self.t).max(0.0);
+        } else if self.t + 1.5 * dt > t_max {
+            // Split what is left in two rather than leave a sliver of a step.
+            dt = 0.5 * (t_max - self.t);
+        }
+        let t_int = std::time::Instant::now();
+        let n = self.parts.len();
+        let p = &self.parts;
+        self.s0.clear();
+        self.s0.extend((0..n).map(|i| Self::state_of(p, i)));
+        let mut int_time = t_int.elapsed().as_secs_f64();
+        match self.integrator {
+            Integrator::Symplectic => {
+                self.stage_and_store(|s0, k| integrator::symplectic_predict(s0, k, dt));
+                self.evaluate();
+                let t1 = std::time::Instant::now();
+                self.stage_and_store(|s0, k| integrator::symplectic_correct(s0, k, dt));
+                int_time += t1.elapsed().as_secs_f64();
+            }
+            Integrator::Rk4 => {
+                self.acc.clear();
+                self.acc.resize(n, [0.0; 5]);
+                for i in 0..4 {
+                    if i > 0 {
+                        self.evaluate();
+                    }
+                    let t1 = std::time::Instant::now();
+                    let w = integrator::RK4_WEIGHTS[i];
+                    let (parts, rates, acc) = (&self.parts, &self.rates, &mut self.acc);
+                    acc.par_iter_mut().enumerate().with_min_len(1024).for_each(|(j, a)| {
+                        let k = integrator::derivative(&Self::state_of(parts, j), &rates[j]);
+                        *a = integrator::axpy(a, w, &k);
+                    });
+                    if i < 3 {
+                        let c = integrator::RK4_NODES[i + 1] * dt;
+                        self.stage_and_store(|s0, k| integrator::axpy(s0, c, k));
+                    } else {
+                        let (s0, acc) = (&self.s0, &self.acc);
+                        Self::update(&mut self.parts, self.model.rho0, self.model.c0, |i, _| {
+                            integrator::axpy(&s0[i], dt, &acc[i])
+                        });
+                    }
+                    int_time += t1.elapsed().as_secs_f64();
+                }
+            }
+        }
+        if self.shifting {
+            let t1 = std::time::Instant::now();
+            let (v_max, _) = self.maxima();
+            let mut shift = std::mem::take(&mut self.shift);
+            equations::volumes(&self.model, &self.parts, &mut self.vol);
+            let k_cfl_ma = self.shifting_strength * dt * v_max / self.model.kernel.h();
+            equations::shifting(
+                &self.model,
+                &self.parts,
+                &self.vol,
+                &self.grid,
+                self.dx,
+                k_cfl_ma,
+                &mut shift,
+            );
+            let p = &mut self.parts;
+            (&mut p.x, &mut p.y, &shift).into_par_iter().with_min_len(1024).for_each(|(x, y, d)| {
+                *x += d[0];
+                *y += d[1];
+            });
+            self.shift = shift;
+            self.work.time_sums += t1.elapsed().as_secs_f64();
+        }
+        if !self.keeps_lists() {
+            self.wrap_positions();
+        }
+        self.wall_contacts += self.hold_off_walls();
+        self.last_reach = reach(dt);
+        self.work.time_integrate += int_time;
+        self.t += dt;
+        self.dt = dt;
+        self.step += 1;
+        // The fluid count, for the drain check and the tank's volume; only open sides change it.
+        let n_fluid = (!self.open_sides.is_empty())
+            .then(|| self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count());
+        self.check(n_fluid)?;
+        if !self.zones.is_empty() || !self.open_sides.is_empty() {
+            let m = &self.model;
+            let flows =
+                open_boundary::entrainment_flows(&self.zones, self.t, self.scene.fluid.nu.unwrap_or(0.0));
+            open_boundary::extrapolate_buffers(
+                &mut self.parts,
+                &self.zones,
+                &self.grid,
+                &m.kernel,
+                m.gravity,
+                m.rho0,
+                m.c0,
+                &flows,
+            );
+            let depth = setup::depth(&self.scene);
+            // The fluid's volume over the start's, each particle holding its lattice volume dx^2
+            // (by mass, the tank's heavier bed water coming in for lighter surface water going
+            // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
+            let excess = n_fluid.map_or(0.0, |n| (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx);
+            self.excess_integral += excess * dt;
+            open_boundary::hold_discharge(
+                &mut self.parts,
+                &self.zones,
+                &self.imposed,
+                depth,
+                self.t,
+                excess,
+                self.excess_integral,
+            );
+            let ex = open_boundary::exchange(
+                &mut self.parts,
+                &self.zones,
+                &self.open_sides,
+                self.t,
+                dt,
+                self.dx,
+                &self.imposed,
+                &flows,
+            );
+            self.mass_in += ex.mass_in;
+            self.mass_out += ex.mass_out;
+            self.mass_jet += ex.mass_nozzle;
+            self.created += ex.created;
+            self.deleted += ex.deleted;
+        }
+        Ok(())
+    }
+
+    /// Wraps fluid positions into the period (periodic axes only).
+    fn wrap_positions(&mut self) {
+        let (ax, ay) = (self.grid.ax, self.grid.ay);
+        if !(ax.periodic || ay.periodic) {
+            return;
+        }
+        let p = &mut self.parts;
+        (&mut p.x, &mut p.y).into_par_iter().with_min_len(4096).for_each(|(x, y)| {
+            *x = ax.wrap(*x);
+            *y = ay.wrap(*y);
+        });
+    }
+
+    /// The walls' no-penetration condition, u . n >= 0 on the wall line, held on the
+    /// positions: a fluid particle that a step carried past a wall line is put back on it and
+    /// loses its velocity into the wall (an inelastic contact; its tangential velocity is kept).
+    /// Returns how many were. The dummy particles' pressure, extrapolated from the fluid, resists
+    /// a particle only as far as its neighbours are denser: in `tank-bottom-jet` one that had
+    /// just entered from an open end's strip went on through the bed at a steady 0.16 m/s
+    /// (density 1005 kg/m^3, 900 Pa below hydrostatic, compressed by the bed and expanded by
+    /// the strip's particles at rest behind it) and passed between two dummies of its first row.
+    fn hold_off_walls(&mut self) -> u64 {
+        let [x0, x1, y0, y1] = self.model.walls;
+        let p = &mut self.parts;
+        (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &p.kind)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|(x, y, u, v, k)| {
+                if *k != Kind::Fluid || (*x >= x0 && *x <= x1 && *y >= y0 && *y <= y1) {
+                    return 0;
+                }
+                let (cx, cy) = (x.clamp(x0, x1), y.clamp(y0, y1));
+                if cx != *x {
+                    *u = if cx == x0 { u.max(0.0) } else { u.min(0.0) };
+                }
+                if cy != *y {
+                    *v = if cy == y0 { v.max(0.0) } else { v.min(0.0) };
+                }
+                (*x, *y) = (cx, cy);
+                1
+            })
+            .sum()
+    }
+
+    /// Moves every fluid particle to `f(s0, ds/dt)`, from its saved state and the current
+    /// rates, in place (the step loop neither allocates nor copies states).
+    fn stage_and_store(&mut self, f: impl Fn(&State, &State) -> State + Sync) {
+        let (s0, rates) = (&self.s0, &self.rates);
+        Self::update(&mut self.parts, self.model.rho0, self.model.c0, |i, cur| {
+            f(&s0[i], &integrator::derivative(cur, &rates[i]))
+        });
+    }
+
+    /// Advances to `t_end` (or until unstable).
+    pub fn run_to(&mut self, t_end: f64) -> Result<(), Instability> {
+        while self.t < t_end {
+            self.step(t_end)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fluid particle a step carried past a wall line is put back on it with its velocity
+    /// into the wall taken off and its velocity along it kept; one inside is left alone. A
+    /// side without a wall (the open air over a free surface) holds nothing back, and there a
+    /// particle beyond the line has escaped, for the stability check to report.
+    #[test]
+    fn walls_hold_fluid_off_their_lines_and_open_air_does_not() {
+        let sc = crate::scene::load("hydrostatic", &[]).unwrap().scene;
+        let mut s = Solver::new(&sc);
+        s.step(f64::INFINITY).unwrap();
+        let fluid: Vec<usize> = (0..s.parts.len()).filter(|&i| s.parts.kind[i] == Kind::Fluid).collect();
+        let (a, b, c) = (fluid[0], fluid[1], fluid[2]);
+        let dx = sc.resolution.dx;
+        let state = |s: &Solver, i: usize| [s.parts.x[i], s.parts.y[i], s.parts.u[i], s.parts.v[i]];
+        let c0 = state(&s, c);
+        // Into the bed, and sideways; into the left wall at its corner with the bed.
+        (s.parts.y[a], s.parts.u[a], s.parts.v[a]) = (-0.1 * dx, 0.3, -0.2);
+        (s.parts.x[b], s.parts.y[b], s.parts.u[b], s.parts.v[b]) = (-0.2 * dx, -0.1 * dx, -0.5, 0.1);
+        assert_eq!(s.hold_off_walls(), 2);
+        assert_eq!(s.wall_contacts(), 0, "counted by the step that calls it");
+        assert_eq!(state(&s, a)[1..], [0.0, 0.3, 0.0]);
+        assert_eq!(state(&s, b), [0.0, 0.0, 0.0, 0.1]);
+        assert_eq!(state(&s, c), c0, "inside: untouched");
+        assert_eq!(s.hold_off_walls(), 0, "on the line is inside");
+
+        // Above the open air's line: not held, and reported as gone.
+        let top = sc.domain.y[1] + 0.01 * dx;
+        (s.parts.y[c], s.parts.v[c]) = (top, 1.0);
+        s.built_at = (0..s.parts.len()).map(|i| [s.parts.x[i], s.parts.y[i]]).collect();
+        assert_eq!(s.hold_off_walls(), 0);
+        assert_eq!(s.parts.y[c], top);
+        let e = s.check(None).unwrap_err();
+        assert!(e.what.contains("left the domain through its top side"), "{}", e.what);
+    }
+
+    /// A still tank needs no contact over its first acoustic crossings; a particle driven at
+    /// the bed at 1 m/s from 0.01 dx above it is held off it by the next step, and counted.
+    #[test]
+    fn a_still_tank_needs_no_contact_and_one_driven_at_the_bed_gets_one() {
+        let sc = crate::scene::load("hydrostatic", &[]).unwrap().scene;
+        let mut s = Solver::new(&sc);
+        s.run_to(0.2).unwrap();
+        assert_eq!(s.wall_contacts(), 0);
+        let i = (0..s.parts.len())
+            .filter(|&i| s.parts.kind[i] == Kind::Fluid)
+            .min_by(|&a, &b| s.parts.y[a].total_cmp(&s.parts.y[b]));
+        let i = i.unwrap();
+        let id = s.parts.id[i];
+        // Moved this far, the step rebuilds its lists (and may reorder the particles).
+        (s.parts.y[i], s.parts.v[i]) = (0.01 * s.dx, -1.0);
+        s.step(f64::INFINITY).unwrap();
+        assert_eq!(s.wall_contacts(), 1);
+        let i = s.parts.id.iter().position(|&j| j == id).unwrap();
+        assert!(s.parts.y[i] == 0.0 && s.parts.v[i] == 0.0, "{} {}", s.parts.y[i], s.parts.v[i]);
+    }
+}
