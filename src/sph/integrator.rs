@@ -12,7 +12,7 @@ pub type State = [f64; 5];
 /// ```
 /// acoustic (CFL), viscous diffusion and body-force limits.
 ///
-/// k_visc depends on the viscous operator: see [`super::equations::Viscosity::dt_factor`].
+/// k_visc depends on the viscous operator: see [`super::model::Viscosity::dt_factor`].
 pub fn time_step(cfl: f64, k_visc: f64, h: f64, c0: f64, nu: f64, v_max: f64, a_max: f64) -> f64 {
     let acoustic = cfl * h / (c0 + v_max);
     let viscous = if nu > 0.0 { k_visc * h * h / nu } else { f64::INFINITY };

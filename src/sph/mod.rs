@@ -3,6 +3,7 @@
 pub mod equations;
 pub mod integrator;
 pub mod kernel;
+pub mod model;
 pub mod neighbours;
 pub mod open_boundary;
 pub mod particles;

@@ -6,7 +6,7 @@
 
 use std::f64::consts::PI;
 
-use super::equations::{density, pressure};
+use super::model::{density, pressure};
 use super::open_boundary;
 use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;

@@ -19,7 +19,7 @@
 //!
 //! Walls here are static (v_wall = 0, a_w = 0). A free-slip wall is skipped by the viscous sum.
 
-use super::equations::{Model, density, is_fluid_like};
+use super::model::{Model, density, is_fluid_like};
 use super::neighbours::CellGrid;
 use super::particles::Particles;
 

@@ -2,8 +2,8 @@
 
 use super::{Solver, Work};
 use crate::scene::{Scene, Side};
-use crate::sph::equations::{Model, Viscosity};
 use crate::sph::kernel::Kernel;
+use crate::sph::model::{Model, Viscosity};
 use crate::sph::neighbours::{Axis, CellGrid};
 use crate::sph::open_boundary;
 use crate::sph::particles::PermuteScratch;

@@ -11,8 +11,8 @@ mod step;
 
 use rayon::prelude::*;
 
-use super::equations::Model;
 use super::integrator::State;
+use super::model::Model;
 use super::neighbours::CellGrid;
 use super::open_boundary;
 use super::particles::{Particles, PermuteScratch};

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use super::{JetExit, Solver};
 use crate::scene::Side;
-use crate::sph::equations;
+use crate::sph::model;
 use crate::sph::open_boundary;
 use crate::sph::particles::ParticleInit;
 use crate::sph::setup;
@@ -309,7 +309,7 @@ impl Solver {
         let rho0 = self.model.rho0;
         let p = &mut self.parts;
         (&mut p.rho, &p.p).into_par_iter().with_min_len(4096).for_each(|(rho, pr)| {
-            *rho = equations::density(*pr, rho0, c0);
+            *rho = model::density(*pr, rho0, c0);
         });
     }
 }

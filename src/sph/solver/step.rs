@@ -6,6 +6,7 @@ use super::{Instability, Solver};
 use crate::scene::Integrator;
 use crate::sph::equations;
 use crate::sph::integrator::{self, State};
+use crate::sph::model;
 use crate::sph::open_boundary;
 use crate::sph::particles::Particles;
 use crate::sph::setup;
@@ -111,7 +112,7 @@ impl Solver {
                 if *k == Kind::Fluid {
                     let s = f(i, &[*x, *y, *u, *v, *rho]);
                     [*x, *y, *u, *v, *rho] = s;
-                    *pr = equations::pressure(s[4], rho0, c0);
+                    *pr = model::pressure(s[4], rho0, c0);
                 }
             });
     }
