@@ -6,12 +6,14 @@
 //! and [`validate`]s it. Every failure is one [`SceneError`] whose Display is one line.
 
 mod builtin;
+mod derived;
 mod error;
 mod overrides;
 pub mod schema;
 mod validate;
 
 pub use builtin::{BUILTIN, DEFAULT_CASE, builtin_list, builtin_names};
+pub use derived::{JetLimits, SoundSpeedRule};
 pub use error::SceneError;
 pub use overrides::Override;
 pub use schema::*;

@@ -137,16 +137,6 @@ impl Scene {
     }
 }
 
-impl Jet {
-    /// Peak exit speed of the profile (1.5 U0 for a parabola).
-    pub fn peak_speed(&self, velocity: f64) -> f64 {
-        match self.profile {
-            Profile::Uniform => velocity,
-            Profile::Parabolic => 1.5 * velocity,
-        }
-    }
-}
-
 /// An outflow or pressure zone on a segment of an open side. Outflow: fluid crossing the
 /// segment becomes outflow particles (velocity extrapolated from the fluid, pressure imposed),
 /// deleted one buffer length past it. Pressure: the same strip, kept full, also passes flow

@@ -72,7 +72,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
             format!("must be in [{}, {}] (got {})", H_OVER_DX[0], H_OVER_DX[1], res.h_over_dx),
         )?;
     }
-    let support = 2.0 * res.h_over_dx * dx;
+    let support = scene.support();
 
     // Domain.
     let d = &scene.domain;
@@ -173,7 +173,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     }
 
     // Particle count, walls included: catches a dx typo before allocating.
-    let layers = d.wall_layers.unwrap_or(need) as f64 * dx;
+    let layers = scene.wall_layers() as f64 * dx;
     let wall = |s: Side| if s.is_wall() { layers } else { 0.0 };
     let width = d.x[1] - d.x[0] + wall(d.left) + wall(d.right);
     let height = d.y[1] - d.y[0] + wall(d.bottom) + wall(d.top);
@@ -339,13 +339,8 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             format!("must be a whole number of particle spacings dx = {dx} m (got {lanes:.3} dx)"),
         )?;
     }
-    let layers =
-        scene.domain.wall_layers.unwrap_or_else(|| layers_needed(dx, 2.0 * scene.resolution.h_over_dx * dx));
-    let buffer = layers as f64 * dx;
-    let reach = match j.side {
-        crate::scene::Edge::Left | crate::scene::Edge::Right => scene.domain.x[1] - scene.domain.x[0],
-        _ => scene.domain.y[1] - scene.domain.y[0],
-    };
+    let buffer = scene.wall_layers() as f64 * dx;
+    let reach = scene.length_across(j.side);
     if !(j.inset.is_finite() && j.inset >= 0.0 && j.inset < reach) {
         bad(
             "jet.inset",
@@ -376,7 +371,8 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             ),
         )?;
     }
-    let Some([lo, hi]) = scene.jet_position_range() else { return Ok(()) };
+    let Some(limits) = scene.jet_limits() else { return Ok(()) };
+    let [lo, hi] = limits.position;
     if lo > hi + 1e-9 {
         let room = nm((hi - lo) + j.width);
         bad(
@@ -388,8 +384,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             ),
         )?;
     }
-    let in_range = |p: f64| p.is_finite() && p >= lo - 1e-9 && p <= hi + 1e-9;
-    if !in_range(j.position) {
+    if !limits.takes_position(j.position) {
         bad(
             "jet.position",
             format!(
@@ -401,9 +396,8 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             ),
         )?;
     }
-    let velocity_ok = |v: f64| v.is_finite() && v > 0.0;
-    if !velocity_ok(j.velocity) {
-        bad("jet.velocity", format!("must be > 0 m/s, out of the nozzle (got {})", j.velocity))?;
+    if let Err(e) = limits.check_velocity(j.velocity) {
+        bad("jet.velocity", format!("{e}, out of the nozzle"))?;
     }
     if !(j.ramp.is_finite() && j.ramp >= 0.0) {
         bad("jet.ramp", format!("must be >= 0 s (got {})", j.ramp))?;
@@ -416,12 +410,12 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         }
         t_prev = c.t;
         if let Some(v) = c.velocity
-            && !velocity_ok(v)
+            && let Err(e) = limits.check_velocity(v)
         {
-            bad(&f("velocity"), format!("must be > 0 m/s (got {v})"))?;
+            bad(&f("velocity"), e)?;
         }
         if let Some(p) = c.position
-            && !in_range(p)
+            && !limits.takes_position(p)
         {
             bad(&f("position"), format!("must be within [{}, {}] m (got {p})", nm(lo), nm(hi)))?;
         }
@@ -450,14 +444,8 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
 /// Inflow and outflow zones: on an open side, inside it, not overlapping, inflow into the domain.
 fn validate_zones(scene: &Scene) -> Result<(), Invalid> {
     use crate::scene::Edge;
-    let d = &scene.domain;
     let dx = scene.resolution.dx;
-    let side_of = |e: Edge| match e {
-        Edge::Left => (d.left, d.y),
-        Edge::Right => (d.right, d.y),
-        Edge::Bottom => (d.bottom, d.x),
-        Edge::Top => (d.top, d.x),
-    };
+    let side_of = |e: Edge| scene.side_of(e);
     let mut segments: Vec<(Edge, [f64; 2], String)> = Vec::new();
     let others = |list: &'static str, zs: &[crate::scene::Outflow]| -> Vec<(String, Edge, [f64; 2])> {
         zs.iter()

@@ -12,37 +12,19 @@ use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;
 use crate::scene::{InitFlow, Scene, Side};
 
-/// Sound speed from the seed's rule (eq. 6) at the scene's jet velocity.
+/// Sound speed at the scene's jet velocity ([`Scene::sound_speed`]).
 pub fn sound_speed(scene: &Scene) -> f64 {
-    sound_speed_at(scene, scene.jet.as_ref().map(|j| j.velocity))
+    scene.sound_speed(scene.jet.as_ref().map(|j| j.velocity))
 }
 
-/// Sound speed from the seed's rule (eq. 6): c0 = factor max(u_ref, U_jet, sqrt(g H)), U_jet
-/// the nozzle's peak exit speed at the mean velocity `jet_velocity`, the sqrt(g H) term only
-/// under a free surface, H the depth of the deepest fluid block. Follows the jet's set-point,
-/// so a faster jet never breaks the rule's Mach number of 1 / factor.
-pub fn sound_speed_at(scene: &Scene, jet_velocity: Option<f64>) -> f64 {
-    let p = &scene.physics;
-    let mut u = p.u_ref;
-    if let (Some(j), Some(v)) = (&scene.jet, jet_velocity) {
-        u = u.max(j.peak_speed(v));
-    }
-    if p.free_surface {
-        let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
-        u = u.max((g * depth(scene)).sqrt());
-    }
-    p.mach_factor * u
-}
-
-/// Depth H: the highest fluid block top above the domain's floor.
+/// Depth H ([`Scene::depth`]).
 pub fn depth(scene: &Scene) -> f64 {
-    scene.fluid.blocks.iter().map(|b| b.y[1] - scene.domain.y[0]).fold(0.0, f64::max)
+    scene.depth()
 }
 
-/// Wall layers: the scene's, or the fewest whose depth covers the kernel support 2h.
+/// Wall layers ([`Scene::wall_layers`]).
 pub fn wall_layers(scene: &Scene) -> usize {
-    let r = &scene.resolution;
-    scene.domain.wall_layers.unwrap_or_else(|| crate::scene::layers_needed(r.dx, 2.0 * r.h_over_dx * r.dx))
+    scene.wall_layers()
 }
 
 /// Cell-centre coordinates of the lattice along one axis: the interior `[min, max]` plus
@@ -60,19 +42,24 @@ fn axis_points(min: f64, max: f64, dx: f64, lo_wall: bool, hi_wall: bool, layers
     pts
 }
 
-/// All particles of the scene at t = 0, fluid first, then walls.
-pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
+/// All particles of the scene at t = 0 at sound speed c0, fluid first, then walls, then the
+/// buffers of its `zones` (from [`open_boundary::zones`], buffers `layers` deep) at the
+/// `imposed` pressure.
+pub fn build_particles(
+    scene: &Scene,
+    c0: f64,
+    zones: &[open_boundary::Zone],
+    imposed: &open_boundary::ImposedPressure,
+) -> Particles {
     let d = &scene.domain;
     let dx = scene.resolution.dx;
     let rho0 = scene.fluid.rho0;
-    let layers = wall_layers(scene);
+    let layers = scene.wall_layers();
     // The lattice reaches `layers` beyond walls (dummy particles) and open sides (buffers).
     let ext = |s: Side| s.is_wall() || s == Side::Open;
     let xs = axis_points(d.x[0], d.x[1], dx, ext(d.left), ext(d.right), layers);
     let ys = axis_points(d.y[0], d.y[1], dx, ext(d.bottom), ext(d.top), layers);
     let mut parts = Particles::default();
-    let depth_l = layers as f64 * dx;
-    let zones = open_boundary::zones(scene, depth_l);
 
     // Fluid: lattice points inside a block (blocks snap to the lattice), except where a
     // nozzle's buffer lies inside the domain.
@@ -157,7 +144,6 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
     // Buffers: the lattice points of each zone's strip. Inflow strips are full; an outflow
     // strip holds the continuation of the initial fluid (points whose mirror image across the
     // outlet is fluid), moving with the initial flow.
-    let imposed = imposed_pressure(scene, c0);
     for (iz, z) in zones.iter().enumerate() {
         let (_, _, _, extent) = open_boundary::frame(scene, z.edge);
         // A strip may reach past its side's ends into a corner (open_boundary::zones).
@@ -182,7 +168,7 @@ pub fn build_particles(scene: &Scene, c0: f64) -> Particles {
                     continue;
                 }
                 if z.kind == open_boundary::ZoneKind::Inflow {
-                    parts.push(open_boundary::inflow_particle(z, x, y, 0.0, dx, &imposed));
+                    parts.push(open_boundary::inflow_particle(z, x, y, 0.0, dx, imposed));
                 } else {
                     // A corner strip's mirror lies beyond the next side: look at the fluid
                     // where the box ends.
@@ -228,7 +214,7 @@ pub fn imposed_pressure(scene: &Scene, c0: f64) -> open_boundary::ImposedPressur
     open_boundary::ImposedPressure {
         rho0: scene.fluid.rho0,
         c0,
-        hydrostatic: scene.physics.free_surface.then(|| (g, scene.domain.y[0] + depth(scene))),
+        hydrostatic: scene.physics.free_surface.then(|| (g, scene.domain.y[0] + scene.depth())),
     }
 }
 
@@ -243,15 +229,16 @@ mod tests {
     fn slot_in_wall_replaces_the_wall() {
         let sc = scene::load("free-jet", &[]).unwrap().scene;
         let c0 = sound_speed(&sc);
-        let p = build_particles(&sc, c0);
-        let [b0, b1] = open_boundary::zones(&sc, 1.0)[0].span;
+        let zones = open_boundary::zones(&sc, sc.wall_layers() as f64 * sc.resolution.dx);
+        let p = build_particles(&sc, c0, &zones, &imposed_pressure(&sc, c0));
+        let [b0, b1] = zones[0].span;
         assert!((b1 - b0 - sc.jet.as_ref().unwrap().width).abs() < 1e-12);
         let in_slot = |i: usize| p.x[i] < sc.domain.x[0] && p.y[i] > b0 && p.y[i] < b1;
         let walls_in_slot = (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && in_slot(i)).count();
         let walls_beside =
             (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && p.x[i] < sc.domain.x[0]).count();
         let buffer = (0..p.len()).filter(|&i| p.kind[i] == Kind::Inflow).count();
-        let layers = wall_layers(&sc);
+        let layers = sc.wall_layers();
         let rows = ((b1 - b0) / sc.resolution.dx).round() as usize;
         assert_eq!(walls_in_slot, 0);
         assert!(walls_beside > 0);

@@ -17,7 +17,7 @@ use super::neighbours::CellGrid;
 use super::open_boundary;
 use super::particles::{Particles, PermuteScratch};
 use super::snapshot::{Kind, Snapshot};
-use crate::scene::{Integrator, Scene, Side};
+use crate::scene::{Block, Integrator, Side};
 
 pub use checks::{Instability, MAX_DENSITY_ERROR, MIN_FLUID_SHARE};
 
@@ -104,8 +104,18 @@ pub struct Solver {
     zones: Vec<open_boundary::Zone>,
     open_sides: Vec<open_boundary::Side>,
     imposed: open_boundary::ImposedPressure,
-    /// The scene as built (the jet's geometry and the sound-speed rule's inputs).
-    scene: Scene,
+    /// What the scheme's constants are derived from (see [`build::ModelRule`]).
+    rule: build::ModelRule,
+    /// The nozzle's side, slot and schedule, where the scene has one.
+    jet: Option<nozzle::JetSetup>,
+    /// The scene's name, for messages.
+    name: String,
+    /// Depth H of the fluid (the tank's volume hold), the entrainment flow's viscosity (0
+    /// without fluid.nu), the wall (and buffer) layers, and the fluid blocks at the start.
+    depth: f64,
+    nu: f64,
+    wall_layers: usize,
+    blocks: Vec<Block>,
     /// The schedule's next change to apply.
     next_change: usize,
     /// What the solver changed on its own (the sound speed following the jet), for the user.
@@ -203,10 +213,5 @@ impl Solver {
     /// Takes the notes of what the solver changed on its own since the last call.
     pub fn take_notes(&mut self) -> Vec<String> {
         std::mem::take(&mut self.notes)
-    }
-
-    /// The scene the solver was built from (the jet fields hold the initial set-points).
-    pub fn scene(&self) -> &Scene {
-        &self.scene
     }
 }

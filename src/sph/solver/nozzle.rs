@@ -4,14 +4,45 @@
 use rayon::prelude::*;
 
 use super::{JetExit, Solver};
-use crate::scene::Side;
+use crate::scene::{JetChange, JetLimits, Scene, Side};
 use crate::sph::model;
 use crate::sph::open_boundary;
 use crate::sph::particles::ParticleInit;
-use crate::sph::setup;
 use crate::sph::snapshot::Kind;
 
+/// The nozzle's side, slot and schedule, read from the scene once.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct JetSetup {
+    /// What the nozzle's side is, and where its lattice starts along it (its extent's start).
+    side: Side,
+    e0: f64,
+    width: f64,
+    inset: f64,
+    limits: JetLimits,
+    schedule: Vec<JetChange>,
+}
+
+impl JetSetup {
+    pub(super) fn new(scene: &Scene) -> Option<Self> {
+        let j = scene.jet.as_ref()?;
+        let (side, extent) = scene.side_of(j.side);
+        Some(JetSetup {
+            side,
+            e0: extent[0],
+            width: j.width,
+            inset: j.inset,
+            limits: scene.jet_limits()?,
+            schedule: j.schedule.clone(),
+        })
+    }
+}
+
 impl Solver {
+    /// The nozzle's side, slot and schedule (the solver has a nozzle).
+    fn jet_setup(&self) -> &JetSetup {
+        self.jet.as_ref().expect("a nozzle comes from the scene's jet")
+    }
+
     /// The nozzle's zone (always zone 0), where the scene has one.
     pub(super) fn nozzle(&self) -> Option<&open_boundary::Zone> {
         self.zones.first().filter(|z| z.nozzle)
@@ -51,15 +82,10 @@ impl Solver {
     /// [`open_boundary::SETPOINT_BLEND`]; the sound speed follows the seed's rule from the
     /// next step on. Returns the velocity set.
     pub fn set_jet_velocity(&mut self, velocity: f64) -> Result<f64, String> {
-        if self.nozzle().is_none() {
-            return Err(format!(
-                "scene {}: has no nozzle ([jet]) whose velocity could be set",
-                self.scene.name
-            ));
-        }
-        if !(velocity.is_finite() && velocity > 0.0) {
-            return Err(format!("jet velocity: must be > 0 m/s (got {velocity})"));
-        }
+        let (Some(jet), Some(_)) = (&self.jet, self.nozzle()) else {
+            return Err(format!("scene {}: has no nozzle ([jet]) whose velocity could be set", self.name));
+        };
+        let velocity = jet.limits.check_velocity(velocity).map_err(|e| format!("jet velocity: {e}"))?;
         let t = self.t;
         self.zones[0].set_velocity(t, velocity, open_boundary::SETPOINT_BLEND);
         Ok(velocity)
@@ -72,18 +98,14 @@ impl Solver {
     /// stopped; an inset nozzle takes the place of the fluid where it arrives (booked as mass
     /// out) and leaves fluid at rest where it left (mass in). Returns the position applied.
     pub fn set_jet_position(&mut self, position: f64) -> Result<f64, String> {
-        let Some(old) = self.nozzle().cloned() else {
-            return Err(format!("scene {}: has no nozzle ([jet]) that could be moved", self.scene.name));
+        let (Some(jet), Some(old)) = (&self.jet, self.nozzle().cloned()) else {
+            return Err(format!("scene {}: has no nozzle ([jet]) that could be moved", self.name));
         };
-        if !position.is_finite() {
-            return Err(format!("jet position: must be finite (got {position})"));
-        }
-        let jet = self.scene.jet.clone().expect("a nozzle zone comes from the scene's jet");
-        let [lo, hi] = self.scene.jet_position_range().expect("the scene has a jet");
-        let (_, extent) = self.scene.side_of(jet.side);
+        let position = jet.limits.check_position(position).map_err(|e| format!("jet position: {e}"))?;
+        let [lo, hi] = jet.limits.position;
         let dx = self.dx;
         let lanes = open_boundary::slot_lanes(jet.width, dx);
-        let mut span = open_boundary::slot_span(extent[0], dx, lanes, position.clamp(lo, hi));
+        let mut span = open_boundary::slot_span(jet.e0, dx, lanes, position);
         // Snapping may push a slot at the end of its range a fraction of dx past it.
         if span[0] < lo - 0.5 * jet.width - 1e-9 {
             span = [span[0] + dx, span[1] + dx];
@@ -126,14 +148,14 @@ impl Solver {
 
     /// The lattice lanes of a slot `span` on the nozzle's side.
     fn lanes_of(&self, span: [f64; 2]) -> std::ops::Range<i64> {
-        let e0 = self.scene.side_of(self.zones[0].edge).1[0];
+        let e0 = self.jet_setup().e0;
         let first = ((span[0] - e0) / self.dx).round() as i64;
         first..first + ((span[1] - span[0]) / self.dx).round() as i64
     }
 
     /// Lane `l` of the nozzle's side: its span and centre.
     fn lane(&self, l: i64) -> ([f64; 2], f64) {
-        let e0 = self.scene.side_of(self.zones[0].edge).1[0];
+        let e0 = self.jet_setup().e0;
         let a = e0 + l as f64 * self.dx;
         ([a, a + self.dx], a + 0.5 * self.dx)
     }
@@ -142,7 +164,7 @@ impl Solver {
     fn lane_points(&self, l: i64) -> Vec<(f64, f64)> {
         let z = &self.zones[0];
         let (_, tau) = self.lane(l);
-        (0..setup::wall_layers(&self.scene))
+        (0..self.wall_layers)
             .map(|k| {
                 let s = -(k as f64 + 0.5) * self.dx;
                 (
@@ -160,7 +182,7 @@ impl Solver {
             return;
         }
         let z = self.zones[0].clone();
-        let e0 = self.scene.side_of(z.edge).1[0];
+        let e0 = self.jet_setup().e0;
         let dx = self.dx;
         let in_lanes = |x: f64, y: f64| {
             let (s, tau) = z.coords(x, y);
@@ -217,11 +239,10 @@ impl Solver {
             return;
         }
         let z = self.zones[0].clone();
-        let jet = self.scene.jet.clone().expect("a nozzle comes from the scene's jet");
-        let (side, _) = self.scene.side_of(jet.side);
-        let wall_side = side.is_wall() && jet.inset == 0.0;
+        let (side, inset) = (self.jet_setup().side, self.jet_setup().inset);
+        let wall_side = side.is_wall() && inset == 0.0;
         let dx = self.dx;
-        let e0 = self.scene.side_of(z.edge).1[0];
+        let e0 = self.jet_setup().e0;
         let lane_of = |tau: f64| ((tau - e0) / dx).floor() as i64;
         let zones = &self.zones;
         let p = &mut self.parts;
@@ -243,13 +264,8 @@ impl Solver {
                 if wall_side {
                     p.push(ParticleInit::wall(x, y, rho0, dx, side == Side::NoSlip));
                     self.created += 1;
-                } else if jet.inset > 0.0
-                    && self
-                        .scene
-                        .fluid
-                        .blocks
-                        .iter()
-                        .any(|b| x > b.x[0] && x < b.x[1] && y > b.y[0] && y < b.y[1])
+                } else if inset > 0.0
+                    && self.blocks.iter().any(|b| x > b.x[0] && x < b.x[1] && y > b.y[0] && y < b.y[1])
                 {
                     let (pr, rho) = self.imposed.at(y);
                     self.mass_in += rho * dx * dx;
@@ -275,7 +291,7 @@ impl Solver {
 
     /// Applies the schedule's changes due by now, and returns the time of the next one.
     pub(super) fn apply_schedule(&mut self) -> Option<f64> {
-        while let Some(c) = self.scene.jet.as_ref().and_then(|j| j.schedule.get(self.next_change)).copied() {
+        while let Some(c) = self.jet.as_ref().and_then(|j| j.schedule.get(self.next_change)).copied() {
             if c.t > self.t + 1e-12 {
                 return Some(c.t);
             }
@@ -296,15 +312,15 @@ impl Solver {
     pub(super) fn follow_sound_speed(&mut self) {
         let Some(z) = self.nozzle() else { return };
         let u = if self.t < z.t_from + z.blend { z.velocity.max(z.from) } else { z.velocity };
-        let c0 = setup::sound_speed_at(&self.scene, Some(u));
+        let c0 = self.rule.sound.c0(Some(u));
         if c0 == self.model.c0 {
             return;
         }
         self.notes.push(format!(
             "t = {:.4} s: sound speed c0 = {c0:.4} m/s (was {:.4}) for the jet's {u} m/s, by the rule c0 = {} max|u|",
-            self.t, self.model.c0, self.scene.physics.mach_factor
+            self.t, self.model.c0, self.rule.sound.mach_factor
         ));
-        self.model = Self::model_for(&self.scene, c0, Some(u));
+        self.model = self.rule.model(c0, Some(u));
         self.imposed.c0 = c0;
         let rho0 = self.model.rho0;
         let p = &mut self.parts;

@@ -9,7 +9,6 @@ use crate::sph::integrator::{self, State};
 use crate::sph::model;
 use crate::sph::open_boundary;
 use crate::sph::particles::Particles;
-use crate::sph::setup;
 use crate::sph::snapshot::Kind;
 
 /// Steps the neighbour skin is sized for where lists are kept over steps. `jetsph bench` at
@@ -260,8 +259,7 @@ impl Solver {
         self.check(n_fluid)?;
         if !self.zones.is_empty() || !self.open_sides.is_empty() {
             let m = &self.model;
-            let flows =
-                open_boundary::entrainment_flows(&self.zones, self.t, self.scene.fluid.nu.unwrap_or(0.0));
+            let flows = open_boundary::entrainment_flows(&self.zones, self.t, self.nu);
             open_boundary::extrapolate_buffers(
                 &mut self.parts,
                 &self.zones,
@@ -272,7 +270,6 @@ impl Solver {
                 m.c0,
                 &flows,
             );
-            let depth = setup::depth(&self.scene);
             // The fluid's volume over the start's, each particle holding its lattice volume dx^2
             // (by mass, the tank's heavier bed water coming in for lighter surface water going
             // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
@@ -282,7 +279,7 @@ impl Solver {
                 &mut self.parts,
                 &self.zones,
                 &self.imposed,
-                depth,
+                self.depth,
                 self.t,
                 excess,
                 self.excess_integral,
