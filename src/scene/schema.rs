@@ -284,14 +284,8 @@ pub struct Physics {
     /// density is drawn towards the one its neighbours' spacing implies (0 turns it off; see
     /// `sph::equations::volume_error`). The continuity equation alone lets the two drift apart
     /// over long runs: particles crowd while their density, and so their pressure, stays put.
-    /// In tank-bottom-jet without it, by t = 10 s the fluid within 2 cm of the bed stood 4 %
-    /// denser in number than its density said and the bulk 1.2 %, and the surface had sunk to
-    /// 0.979 H with the particle count at 0.997 of its start; in the free jet, particles
-    /// crowded 3-5 % in beside the nozzle plate by 100-120 s until one crossed it. The
-    /// default, 2000 h / c0 (0.95 s in the tank, 13 s in the free jet), is long against the
-    /// acoustic noise it must not feed and short against that drift; the tank scenes, whose
-    /// jets stir the whole tank, set 1000 (the surface then stays within 0.3 % of the level
-    /// its particle count gives over 10 s, against 0.7 % at 2000).
+    /// The default, 2000 h / c0, is long against the acoustic noise it must not feed and short
+    /// against that drift (measurements: docs/notes/2026-12-21-tank-long-run.md).
     #[serde(default = "default_volume_relaxation")]
     pub volume_relaxation: f64,
 }

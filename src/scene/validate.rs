@@ -44,7 +44,7 @@ pub const H_OVER_DX: [f64; 2] = [1.0, 3.0];
 
 /// The shortest period a periodic axis takes for kernel support 2h = `support`: the neighbour
 /// grid needs three cells of the interaction range 2h + skin, the skin at most h / 2
-/// (solver.rs), so 3 x 2.5 h.
+/// (sph/solver/step.rs), so 3 x 2.5 h.
 pub fn min_periodic_length(support: f64) -> f64 {
     3.0 * 1.25 * support
 }

@@ -1,4 +1,4 @@
-//! The delta-SPH right-hand side (physics.md section 2), as small pure functions of one pair
+//! The delta-SPH right-hand side, as small pure functions of one pair
 //! or one particle, and the two neighbour passes that apply them over all particles.
 //!
 //! Pass 1 (`gradients_and_walls`): for fluid particles the renormalised density gradient
@@ -48,9 +48,8 @@ pub fn renormalise(m: [f64; 3], s: [f64; 2]) -> [f64; 2] {
 }
 
 /// Particle volumes V = m / rho. A wall particle keeps its lattice volume m / rho0 = dx^2:
-/// weighting it by its extrapolated density instead (V_w = m / rho_w) takes 1 % of the wall's
-/// share out of the pressure sum at the bottom of a tank 0.5 m deep (rho_w = 1.01 rho0 there),
-/// and the water column sank until the pressure error at the bed reached 4.6 % of rho0 g H.
+/// its extrapolated density (denser under a deep tank) would take part of the wall's share
+/// out of the pressure sum, and the water column would sink.
 pub fn volumes(m: &Model, parts: &Particles, vol: &mut Vec<f64>) {
     vol.resize(parts.len(), 0.0);
     (vol, &parts.mass, &parts.rho, &parts.kind).into_par_iter().with_min_len(4096).for_each(
@@ -75,12 +74,9 @@ pub fn min_eigenvalue(m: [f64; 3]) -> f64 {
 /// e_a = max(gamma - 1, 0) elsewhere,
 /// ```
 /// zero while the particles' spacing and their densities agree, positive where they crowd
-/// closer than their densities say. A truncated support (a free surface) reads as a deficit
-/// that is none, so there only crowding counts. The volume relaxation adds rho_a <e>_a / tau to
-/// Drho_a/Dt, which draws the density, and so the pressure, towards the spacing over tau.
-/// <e>_a, e's Shepard average over the fluid around a, keeps the drift (a smooth field) and
-/// damps the particle-scale noise of a disordered arrangement (1-3 % rms in tank-bottom-jet at
-/// t = 5-10 s), so that it does not feed the pressure noise.
+/// closer than their densities say (a truncated support reads as a deficit that is none, so
+/// there only crowding counts). The volume relaxation adds rho_a <e>_a / tau to Drho_a/Dt,
+/// <e>_a e's Shepard average around a, which keeps the smooth drift and not the particle noise.
 #[inline(always)]
 pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
     let e = gamma - 1.0;
@@ -161,8 +157,7 @@ fn rates_impl(
         let (ua, va, rho_a, pa) = (parts.u[a], parts.v[a], parts.rho[a], parts.p[a] + pbg);
         let grad_a = if with_gradient { [aux[a][0], aux[a][1]] } else { [0.0; 2] };
         // The tensile switch acts inside the fluid only: at a free surface the truncated
-        // kernel makes p_b - p_a pull surface particles in tension apart (a dam break's foot
-        // went to -10 % density within 90 steps with the switch on everywhere).
+        // kernel makes p_b - p_a pull surface particles in tension apart.
         let tensile = m.tensile_switch && aux[a][2] >= INTERIOR_EIGENVALUE;
         let mut div = 0.0; // sum_b (v_b - v_a) . grad_a W V_b
         let mut diff = 0.0; // sum_b psi_ab (r_ba . grad_a W) / r^2 V_b = -sum psi F V_b
@@ -186,32 +181,22 @@ fn rates_impl(
             // Continuity: walls are static, so their velocity there is zero.
             let (cu, cv) = if fluid_b { (ub - ua, vb - va) } else { (-ua, -va) };
             div += (cu * rx + cv * ry) * fvol;
-            // Density diffusion between fluid particles only: a fluid-wall flux (walls
-            // neither gain nor lose mass, and their density follows the fluid's through the
-            // extrapolation) fed back into the near-wall rows and set a still tank moving
-            // after 1 s.
+            // Density diffusion between fluid particles only: walls neither gain nor lose
+            // mass, and a fluid-wall flux would feed back into the near-wall rows.
             if fluid_b && with_diffusion {
                 let grad_b = if with_gradient { [aux[b][0], aux[b][1]] } else { [0.0; 2] };
                 diff -= psi(rho_a, parts.rho[b], grad_a, grad_b, [rx, ry]) * fvol;
             }
-            // A wall pushes but never pulls: a fluid particle in tension (p_a < 0, at a free
-            // surface sliding down a wall) would otherwise be drawn through it. And it pushes at
-            // least with the impact pressure rho0 c0 u_n of a particle moving into it (u_n its
-            // speed towards the wall along the wall's normal: the Riemann pressure of the
-            // particle against its mirror state): where the fluid's suction is deeper than the
-            // background pressure (a vortex pressed against the wall beside a jet's nozzle) the
-            // extrapolated wall pressure is nil and nothing else stopped it. Only as a floor:
-            // added to the wall pressure both ways it acted as a dashpot on all normal motion
-            // near walls and held a jet down on the bed it issued from; added one way it
-            // rectified the bed's velocity noise into lift.
+            // A wall pushes but never pulls (a fluid particle in tension would be drawn
+            // through it), and pushes at least with the impact pressure rho0 c0 u_n of a
+            // particle moving into it (u_n its speed towards the wall: the Riemann pressure
+            // against its mirror state), a floor for where the fluid's suction leaves the
+            // extrapolated wall pressure nil (only a floor: added, it damps all normal motion).
             let pb = parts.p[b] + pbg;
-            // In a tank (pressure strips under a free surface) the tensile switch is left out
-            // of pairs with outflow particles: a strip's particles are moved by their lanes,
-            // not by this force, so against them p_b - p_a pushed a particle in tension on and
-            // away, stretching it further (a strip particle entering tank-bottom-jet's fluid
-            // went from 0.11 to 2.05 m/s and -8.5 % density in 2.2 ms). Elsewhere it stays: in
-            // the free jet p_a + p_b against its outlet drew fluid in tension into the strip
-            // (-10.2 % density at 13.9 s).
+            // The tensile switch is left out of pairs with outflow particles in a tank (pressure
+            // strips under a free surface, `tensile_at_outflow` false): the strips' particles
+            // are moved by their lanes, and p_b - p_a against them stretched fluid in tension
+            // further. Elsewhere it stays: without it an outlet draws fluid in tension in.
             let switch_b = tensile && (kb != Kind::Outflow || m.tensile_at_outflow);
             let pab = if fluid_b {
                 pressure_pair(pa, pb, switch_b)
@@ -262,15 +247,11 @@ fn rates_impl(
 /// dr_a = -K CFL Ma (2h)^2 sum_b [1 + R (W_ab / W(dx))^n] grad_a W_ab V_b,   CFL Ma = dt max|v| / h,
 /// ```
 /// R = 0.2, n = 4, K the scene's `physics.shifting_strength` (`k_cfl_ma` = K CFL Ma), limited to
-/// 0.05 dx a step and applied only where the kernel is fully supported (Shepard sum
-/// sum_b V_b W_ab + V_a W(0) >= 0.95), since a truncated kernel would pull surface particles
-/// outwards. Walls count as neighbours, so no particle is shifted into a wall. Nor is a particle
-/// shifted within reach of an inflow or outflow buffer, whose lattice the zone imposes: the
-/// free jet with shifting on pushed a particle just past the inlet back through the nozzle
-/// plate at t = 0.2 s. With CFL Ma
-/// taken from the step itself the displacement is a velocity times dt; a fixed factor in its
-/// place (1.5 Ma) shifted a flow more the smaller its steps, and Taylor-Green's error followed
-/// the step size (dx = 0.02: 2.3 % at CFL 1, 0.76 % at 0.125).
+/// 0.05 dx a step. Applied only where the kernel is fully supported (Shepard sum
+/// sum_b V_b W_ab + V_a W(0) >= 0.95; a truncated kernel pulls surface particles outwards) and
+/// out of reach of inflow and outflow buffers, whose lattice the zones impose; walls count as
+/// neighbours, so no particle is shifted into a wall. CFL Ma from the step itself makes the
+/// displacement a velocity times dt, the same whatever the step size.
 #[inline(always)]
 fn shifting_impl(
     m: &Model,
@@ -319,8 +300,8 @@ fn shifting_impl(
 }
 
 /// Defines `pub fn $name` running `$imp` compiled for AVX2 + FMA where the processor has them
-/// (detected at run time; the sums run 1.5x faster so on this machine), else for the baseline
-/// x86-64. Results are identical either way: no floating-point contraction is enabled.
+/// (detected at run time), else for the baseline x86-64. Results are identical either way: no
+/// floating-point contraction is enabled.
 macro_rules! simd_dispatch {
     ($(#[$doc:meta])* $name:ident, $avx2:ident, $imp:ident, ($($arg:ident: $ty:ty),*)) => {
         $(#[$doc])*

@@ -1,4 +1,4 @@
-//! Time-step control (physics.md section 4) and the explicit schemes' stage updates.
+//! Time-step control and the explicit schemes' stage updates.
 //!
 //! The integrated state of a fluid particle is s = (x, y, u, v, rho) with ds/dt =
 //! (u, v, du/dt, dv/dt, drho/dt); the right-hand side comes from equations.rs.

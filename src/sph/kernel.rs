@@ -1,4 +1,4 @@
-//! The Wendland C2 kernel in two dimensions (physics.md section 3).
+//! The Wendland C2 kernel in two dimensions.
 //!
 //! ```text
 //! W(r, h) = 7 / (4 pi h^2) (1 - q/2)^4 (2q + 1),   q = r / h < 2,   else 0.

@@ -9,22 +9,20 @@ use crate::scene::DensityDiffusion;
 /// The viscous term, a pluggable choice (after TrixiParticles' viscosity types).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Viscosity {
-    /// Monaghan's artificial viscosity (physics.md section 2), coefficient alpha h c0:
+    /// Monaghan's artificial viscosity, coefficient alpha h c0:
     /// ```text
     /// alpha h c0 (rho0 / rho_a) sum_b pi_ab grad_a W_ab V_b,  pi_ab = v_ba . r_ba / |r|^2,
     /// ```
-    /// equivalent to nu = alpha h c0 / 8 in the continuum; on a lattice at h/dx = 1.33 its
-    /// shear viscosity is only 0.82 of that (1.5: 0.89, 2: 0.96), so it serves as a stabiliser.
+    /// equivalent to nu = alpha h c0 / 8 in the continuum (0.82 of that on a lattice at
+    /// h/dx = 1.33), so it serves as a stabiliser.
     Artificial { alpha_h_c0: f64 },
     /// Morris et al. (1997) laminar viscosity for a physical nu:
     /// ```text
     /// sum_b V_b nu (rho_a + rho_b) / rho_a (r_ab . grad_a W_ab) / |r|^2 v_ab
     ///   = sum_b V_b nu (rho_a + rho_b) / rho_a F(r) v_ab,
     /// ```
-    /// whose lattice shear viscosity is 0.98 nu at h/dx = 1.33 (1.5: 0.997). F has no 1/r
-    /// singularity, so the usual regularisation |r|^2 + eta^2 (eta^2 = 0.01 h^2) is not needed;
-    /// it took 1.1-1.5 % more off the lattice value (0.968, 0.985), and Taylor-Green decayed
-    /// 2 % too slowly at h/dx = 1.5 whatever dx, dt and shifting.
+    /// whose lattice shear viscosity is 0.98 nu at h/dx = 1.33. F has no 1/r singularity, so
+    /// it needs no regularisation |r|^2 + eta^2 (which would lower the viscosity further).
     Laminar { nu: f64 },
 }
 
@@ -37,10 +35,8 @@ impl Viscosity {
         }
     }
 
-    /// k in the step limit dt <= k h^2 / nu. The operators' largest lattice eigenvalues
-    /// (checkerboard mode, Wendland C2) give forward-Euler-type stability up to 0.114 h^2/nu
-    /// for the Monaghan form and 0.29-0.36 h^2/nu for Morris' (h/dx from 1 to 2); physics.md's
-    /// 0.125 is kept for Morris and 0.1 used for Monaghan (0.125 blew up within 200 steps).
+    /// k in the step limit dt <= k h^2 / nu: below the operators' forward-Euler stability
+    /// limits on a lattice (0.114 for the Monaghan form, 0.29-0.36 for Morris').
     pub fn dt_factor(&self) -> f64 {
         match self {
             Viscosity::Artificial { .. } => 0.1,
@@ -83,7 +79,7 @@ impl Model {
     }
 }
 
-/// Linearised Tait equation of state, p = c0^2 (rho - rho0) (seed eq. 5).
+/// Linearised Tait equation of state, p = c0^2 (rho - rho0).
 #[inline(always)]
 pub fn pressure(rho: f64, rho0: f64, c0: f64) -> f64 {
     c0 * c0 * (rho - rho0)

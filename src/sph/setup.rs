@@ -81,8 +81,8 @@ pub fn build_particles(
                         // Hydrostatic under the block's top for the linear equation of state:
                         // dp/dy = -rho g with rho = rho0 + p / c0^2 gives
                         // p = rho0 c0^2 (exp(g (y_top - y) / c0^2) - 1) ~ rho0 g (y_top - y).
-                        // (The linearised p = rho0 g (y_top - y) leaves the bed 1 % short of
-                        // support at g H / c0^2 = 0.01.)
+                        // (The linearised p = rho0 g (y_top - y) would leave the bed short
+                        // of support.)
                         p = rho0 * c0 * c0 * ((-g[1]) * (block.y[1] - y) / (c0 * c0)).exp_m1();
                     }
                 }

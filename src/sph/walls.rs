@@ -1,7 +1,6 @@
-//! Solid walls of fixed dummy particles (Adami, Hu & Adams 2012; physics.md section 5).
-//!
-//! Each wall particle w takes its pressure from the fluid around it, corrected for the body
-//! force so a wall under water carries the hydrostatic load:
+//! Solid walls of fixed dummy particles (Adami, Hu & Adams 2012). Each wall particle w takes
+//! its state from the fluid around it, the pressure corrected for the body force so a wall
+//! under water carries the hydrostatic load:
 //!
 //! ```text
 //! p_w   = [ sum_f p_f W_wf + g . sum_f rho_f r_wf W_wf ] / sum_f W_wf
@@ -9,15 +8,11 @@
 //! v_w   = 2 v_wall - v~(r_w*)                            (no-slip ghost velocity)
 //! ```
 //!
-//! where v~(r_w*) is the fluid velocity at the wall particle's mirror image r_w* across the
-//! wall line (Marrone et al. 2011's ghost rule), fitted there by kernel-weighted least squares
-//! to a linear field (first-order consistent on the one-sided support near the wall), so the
-//! ghost velocity continues the fluid's velocity profile antisymmetrically through the wall.
-//! Adami's simpler v~ = sum_f v_f W_wf / sum_f W_wf, averaged around the wall particle itself,
-//! gives a deep layer the velocity of the first fluid row and made `poiseuille` 3.5 % too fast
-//! at 40 particles across (the mirror rule: see the poiseuille test).
-//!
-//! Walls here are static (v_wall = 0, a_w = 0). A free-slip wall is skipped by the viscous sum.
+//! v~(r_w*) is the fluid velocity at w's mirror image across the wall line (Marrone et al.
+//! 2011), fitted there to a linear field by weighted least squares, so the ghost velocity
+//! continues the fluid's profile antisymmetrically through the wall (Adami's average around w
+//! itself made `poiseuille` too fast). Walls are static (v_wall = 0); a free-slip wall is
+//! skipped by the viscous sum.
 
 use super::model::{Model, density, is_fluid_like};
 use super::neighbours::CellGrid;
@@ -43,8 +38,7 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
     if sw <= 0.0 {
         return [0.0, m.rho0, 0.0, 0.0];
     }
-    // No suction: a wall in tension would pull a free surface's particles through it (the
-    // top corner of a collapsing column crossed the wall line at t = 0.1 s without this).
+    // No suction: a wall in tension would pull a free surface's particles through it.
     let p = (sp / sw).max(-m.p_background);
     let (mut u, mut v) = (sv[0] / sw, sv[1] / sw);
     if parts.no_slip[w] {
@@ -65,11 +59,8 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
 }
 
 /// A weighted least-squares fit of a linear field f(r* + d) = f0 + G d to samples (d_j, f_j)
-/// around a point r*, for two components at once: the first-order consistent value f0 there.
-/// The Shepard average (f0 alone) is biased by a one-sided support: at the mirror point of a
-/// wall's first layer, dx / 2 from the wall, the fluid lies mostly beyond it, and the ghost
-/// velocity then dragged `poiseuille` as if its walls stood 0.12-0.15 dx inside the fluid
-/// (u_max 1.2 % low at 40 particles across, h/dx = 1.5).
+/// around a point r*, for two components at once: the first-order consistent value f0 there,
+/// unbiased by a one-sided support (the Shepard average, f0 alone, is not).
 #[derive(Debug, Default, Clone, Copy)]
 struct LinearFit {
     /// sum w [1, dx, dy] (x) [1, dx, dy], upper triangle: s00 s01 s02 s11 s12 s22.

@@ -11,9 +11,8 @@ use crate::sph::snapshot::Kind;
 pub const MAX_DENSITY_ERROR: f64 = 0.1;
 
 /// Smallest share of its starting fluid particles a run with open sides may keep before it is
-/// declared unstable: a free jet at zero background pressure (tensile switch on) drained from
-/// 20,000 fluid particles to 1,220 over 30 s through its open sides, every particle's density
-/// in bounds, and ran on to the end as if nothing had happened.
+/// declared unstable: a box draining through its open sides keeps every particle's density in
+/// bounds, so only the count shows it.
 pub const MIN_FLUID_SHARE: f64 = 0.5;
 
 /// Why a run was stopped.

@@ -79,7 +79,7 @@ impl Solver {
     }
 
     /// Sets the jet's mean exit velocity (m/s), blended in over
-    /// [`open_boundary::SETPOINT_BLEND`]; the sound speed follows the seed's rule from the
+    /// [`open_boundary::SETPOINT_BLEND`]; the sound speed follows the sound-speed rule from the
     /// next step on. Returns the velocity set.
     pub fn set_jet_velocity(&mut self, velocity: f64) -> Result<f64, String> {
         let (Some(jet), Some(_)) = (&self.jet, self.nozzle()) else {
@@ -306,7 +306,7 @@ impl Solver {
         None
     }
 
-    /// Keeps the sound speed on the seed's rule for the jet's speed (the faster of a blend's
+    /// Keeps the sound speed on the scene's rule for the jet's speed (the faster of a blend's
     /// two ends), re-deriving each particle's density from its pressure so the pressure field
     /// carries over unchanged.
     pub(super) fn follow_sound_speed(&mut self) {

@@ -11,9 +11,8 @@ use crate::sph::open_boundary;
 use crate::sph::particles::Particles;
 use crate::sph::snapshot::Kind;
 
-/// Steps the neighbour skin is sized for where lists are kept over steps. `jetsph bench` at
-/// 100k particles (h/dx = 1.33): 4.17e6 particle-updates/s sized for 1 step, 4.55e6 for 2,
-/// 5.00e6 for 3, 4.95e6 for 4, 4.44e6 for 6 (longer lists cost more than the searches saved).
+/// Steps the neighbour skin is sized for where lists are kept over steps: the fastest in
+/// `jetsph bench` (longer lists cost more than the searches they save).
 const SKIN_STEPS: f64 = 3.0;
 
 impl Solver {
@@ -121,7 +120,7 @@ impl Solver {
     }
 
     /// Largest |v| and |a| over the fluid (rates must be current). Squares are compared and
-    /// one root taken at the end: libm's `hypot` per particle cost 3 % of a step.
+    /// one root taken at the end (cheaper than a `hypot` per particle).
     fn maxima(&self) -> (f64, f64) {
         let p = &self.parts;
         let (v2, a2) = (0..p.len())
@@ -271,8 +270,8 @@ impl Solver {
                 &flows,
             );
             // The fluid's volume over the start's, each particle holding its lattice volume dx^2
-            // (by mass, the tank's heavier bed water coming in for lighter surface water going
-            // out in the ends' two-layer exchange held the mass and let the count fall 0.5 %).
+            // (by count, not mass: heavier bed water coming in for lighter surface water going
+            // out keeps the mass while the volume falls).
             let excess = n_fluid.map_or(0.0, |n| (n as f64 - self.n_fluid0 as f64) * self.dx * self.dx);
             self.excess_integral += excess * dt;
             open_boundary::hold_discharge(
@@ -319,11 +318,8 @@ impl Solver {
     /// The walls' no-penetration condition, u . n >= 0 on the wall line, held on the
     /// positions: a fluid particle that a step carried past a wall line is put back on it and
     /// loses its velocity into the wall (an inelastic contact; its tangential velocity is kept).
-    /// Returns how many were. The dummy particles' pressure, extrapolated from the fluid, resists
-    /// a particle only as far as its neighbours are denser: in `tank-bottom-jet` one that had
-    /// just entered from an open end's strip went on through the bed at a steady 0.16 m/s
-    /// (density 1005 kg/m^3, 900 Pa below hydrostatic, compressed by the bed and expanded by
-    /// the strip's particles at rest behind it) and passed between two dummies of its first row.
+    /// Returns how many were. Needed because the dummies' extrapolated pressure resists a
+    /// particle only as far as its neighbours are denser, and one can pass between them.
     fn hold_off_walls(&mut self) -> u64 {
         let [x0, x1, y0, y1] = self.model.walls;
         let p = &mut self.parts;
