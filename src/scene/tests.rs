@@ -321,3 +321,40 @@ fn shown_lengths_are_tidy() {
     assert_eq!(crate::scene::nm(0.123_456_789_4), 0.123_456_789);
     assert_eq!(crate::scene::nm(-0.25), -0.25);
 }
+
+/// One check of a jet set-point: a velocity finite and > 0; a position finite, clamped into
+/// the slot's range, and taken as it is by a scene file only inside it.
+#[test]
+fn jet_set_points_are_checked_once() {
+    let sc = set("free-jet", &[]).unwrap().scene;
+    let limits = sc.jet_limits().unwrap();
+    assert_eq!(limits.position, sc.jet_position_range().unwrap());
+    let [lo, hi] = limits.position;
+    assert_eq!(limits.check_velocity(0.2), Ok(0.2));
+    for v in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(limits.check_velocity(v).unwrap_err().contains("> 0 m/s"), "{v}");
+    }
+    assert_eq!(limits.check_position(hi + 1.0), Ok(hi));
+    assert_eq!(limits.check_position(lo - 1.0), Ok(lo));
+    assert!(limits.check_position(f64::NAN).unwrap_err().contains("finite"));
+    assert!(limits.takes_position(0.5 * (lo + hi)) && !limits.takes_position(hi + 1e-6));
+    let e = err(set("free-jet", &["jet.schedule=[{t=0.1,velocity=-1}]"]));
+    assert_eq!((e.field.as_str(), e.message.contains("> 0 m/s")), ("jet.schedule[0].velocity", true));
+    assert!(set("hydrostatic", &[]).unwrap().scene.jet_limits().is_none());
+}
+
+/// The sound-speed rule at the scene's jet velocity is the scene's c0, and follows the jet:
+/// a parabolic exit profile's peak is 1.5 U; under a free surface sqrt(g H) bounds it below.
+#[test]
+fn the_sound_speed_rule_follows_the_jet() {
+    let sc = set("free-jet", &["jet.profile=\"parabolic\"", "physics.u_ref=0"]).unwrap().scene;
+    let u = sc.jet.as_ref().unwrap().velocity;
+    let m = sc.physics.mach_factor;
+    assert_eq!(sc.sound_speed(Some(u)), m * (1.5 * u));
+    assert_eq!(sc.sound_speed_rule().c0(Some(2.0 * u)), m * (1.5 * (2.0 * u)));
+    let tank = set("hydrostatic", &[]).unwrap().scene;
+    let g = tank.fluid.gravity[1].abs();
+    assert!(tank.sound_speed(None) >= tank.physics.mach_factor * (g * tank.depth()).sqrt());
+    assert_eq!(Profile::Parabolic.shape(0.0), 1.5);
+    assert_eq!(Profile::Uniform.momentum_factor(), 1.0);
+}

@@ -397,7 +397,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
         )?;
     }
     if let Err(e) = limits.check_velocity(j.velocity) {
-        bad("jet.velocity", format!("{e}, out of the nozzle"))?;
+        bad("jet.velocity", e)?;
     }
     if !(j.ramp.is_finite() && j.ramp >= 0.0) {
         bad("jet.ramp", format!("must be >= 0 s (got {})", j.ramp))?;
