@@ -45,14 +45,29 @@ fn bad_input_gets_one_line_and_exit_2() {
     assert_bad_input(&[bad.to_str().unwrap(), "--no-window"], &["bad.toml", "line 2"]);
 }
 
+/// `--list-cases` names every built-in scene, with its description, and the built-in scenes are
+/// the files in cases/ (one each, by the file's stem).
 #[test]
 fn list_cases_names_every_builtin() {
+    let mut files: Vec<String> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("cases"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let mut builtin: Vec<String> = jetsph::scene::BUILTIN.iter().map(|(n, _)| n.to_string()).collect();
+    builtin.sort();
+    assert_eq!(builtin, files, "the built-in scenes against cases/*.toml");
     let out = jetsph(&["--list-cases"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for name in ["hydrostatic", "poiseuille", "taylor-green", "dam-break"] {
-        assert!(text.lines().any(|l| l.starts_with(name) && l.len() > name.len() + 10), "{name}: {text}");
+    for name in &files {
+        let line = text.lines().find(|l| l.split_whitespace().next() == Some(name.as_str()));
+        let line = line.unwrap_or_else(|| panic!("{name} not listed: {text}"));
+        assert!(line.len() > name.len() + 10, "{name} without a description: {text}");
     }
+    assert_eq!(text.lines().filter(|l| !l.trim().is_empty()).count(), files.len(), "{text}");
 }
 
 fn read(p: &Path) -> String {
@@ -157,12 +172,16 @@ fn window_without_display_and_frames_without_no_window() {
 
 /// `--frames DIR` writes a PNG at t = 0 and after every `--frame-every` of simulated time
 /// (needs a graphics adapter: Mesa's llvmpipe does; skipped with a line where none exists,
-/// never under CI=true).
+/// unless JETSPH_REQUIRE_ADAPTER=1, set by .ci/run, where it fails).
 #[cfg(feature = "gui")]
 #[test]
 fn frames_are_written() {
-    if jetsph::render::gpu::Gpu::headless().is_err() && std::env::var("CI").as_deref() != Ok("true") {
-        eprintln!("skipped: no graphics adapter");
+    if let Err(e) = jetsph::render::gpu::Gpu::headless() {
+        assert!(
+            std::env::var("JETSPH_REQUIRE_ADAPTER").as_deref() != Ok("1"),
+            "JETSPH_REQUIRE_ADAPTER=1 and {e}"
+        );
+        eprintln!("skipped: no graphics adapter ({e})");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

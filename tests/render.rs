@@ -1,6 +1,7 @@
 //! The offscreen renderer's pixels: background, a particle's colour on the map, the flat
-//! colours of walls and inlets, the legend bar. Where no adapter exists the test says so in one
-//! line and passes, except under CI=true, where it fails (CI installs Mesa).
+//! colours of walls and inlets, the legend bar, and the PNG written from them. Where no adapter
+//! exists the test says so in one line and passes, unless JETSPH_REQUIRE_ADAPTER=1 (set by
+//! .ci/run, which installs Mesa), where it fails.
 #![cfg(feature = "gui")]
 
 use jetsph::render::VIRIDIS;
@@ -12,7 +13,9 @@ use jetsph::sph::{Kind, Snapshot};
 fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
         Ok(g) => Some(g),
-        Err(e) if std::env::var("CI").as_deref() == Ok("true") => panic!("CI=true and {e}"),
+        Err(e) if std::env::var("JETSPH_REQUIRE_ADAPTER").as_deref() == Ok("1") => {
+            panic!("JETSPH_REQUIRE_ADAPTER=1 and {e}")
+        }
         Err(e) => {
             eprintln!("skipped: {e}");
             None
@@ -88,10 +91,15 @@ fn offscreen_pixels() {
     assert!(VIRIDIS[..6].contains(&bottom), "{bottom:?}");
     assert!(VIRIDIS[120..136].contains(&mid), "{mid:?}");
     assert_eq!(rgb(img.pixel(lx, legend[1] as u32 - 3)), BACKGROUND);
-    // The PNG round trip keeps the pixels.
+    // The PNG round trip keeps the pixels: decoded, the same RGBA buffer.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("f.png");
     img.write_png(&path).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let mut reader =
+        png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap())).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (w, h));
+    assert_eq!((info.color_type, info.bit_depth), (png::ColorType::Rgba, png::BitDepth::Eight));
+    assert!(buf[..info.buffer_size()] == img.rgba[..], "the decoded PNG's pixels differ from the image's");
 }
