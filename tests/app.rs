@@ -1,5 +1,7 @@
 //! The solver thread driven through its command channel, as the window drives it.
 
+mod common;
+
 use std::time::Duration;
 
 use jetsph::app::{Command, Options, SolverThread, Status};
@@ -99,14 +101,9 @@ fn instability_is_reported_and_reset_recovers() {
 
 /// The free jet in a 8 b x 8 b box, output every 0.05 s.
 fn small_jet() -> scene::Scene {
-    let set = [
-        "domain.x=[0.0,0.16]",
-        "domain.y=[-0.08,0.08]",
-        "fluid.blocks=[{x=[0.0,0.16],y=[-0.08,0.08]}]",
-        "output.every=0.05",
-        "jet.ramp=0.05",
-    ];
-    scene::load("free-jet", &set.map(String::from)).unwrap().scene
+    let mut set = common::SMALL_FREE_JET.to_vec();
+    set.extend(["output.every=0.05", "jet.ramp=0.05"]);
+    common::load("free-jet", &set)
 }
 
 /// Steps a paused session until `pred` holds for the published frame.

@@ -1,11 +1,10 @@
 //! The command line's contract: outputs, exit codes and one-line errors.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn jetsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_jetsph")).args(args).output().expect("runs")
-}
+use std::path::Path;
+
+use common::jetsph;
 
 /// Exit code 2 and exactly one line on stderr, naming `must_name`, with no panic.
 fn assert_bad_input(args: &[&str], must_name: &[&str]) {
@@ -151,7 +150,7 @@ fn unstable_run_exits_1_with_when_and_where() {
 #[cfg(feature = "gui")]
 #[test]
 fn window_without_display_and_frames_without_no_window() {
-    let out = Command::new(env!("CARGO_BIN_EXE_jetsph"))
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_jetsph"))
         .args(["hydrostatic"])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")

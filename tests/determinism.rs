@@ -1,13 +1,13 @@
 //! Runs are bit-identical whatever the thread count.
 
+mod common;
+
 use jetsph::headless::{self, RunOptions};
-use jetsph::scene;
 
 fn run_with_threads(case: &str, set: &[&str], threads: usize) -> jetsph::sph::Snapshot {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let loaded = scene::load(case, &set).unwrap();
+    let sc = common::load(case, set);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| headless::run(&loaded.scene, &RunOptions::default()).unwrap().last)
+    pool.install(|| headless::run(&sc, &RunOptions::default()).unwrap().last)
 }
 
 #[test]

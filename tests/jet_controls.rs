@@ -1,15 +1,15 @@
 //! The nozzle's set-points change while a simulation runs: through the solver's API (what the
 //! GUI calls) and through a schedule in the scene file, with the same result.
 
+mod common;
+
 use jetsph::scene;
 use jetsph::sph::{Kind, Snapshot, Solver};
 
 /// The free jet in a smaller box (8 slot widths each way), for speed.
 fn free_jet(extra: &[&str]) -> scene::Scene {
-    let small =
-        ["domain.x=[0.0,0.16]", "domain.y=[-0.08,0.08]", "fluid.blocks=[{x=[0.0,0.16],y=[-0.08,0.08]}]"];
-    let set: Vec<String> = small.iter().chain(extra).map(|s| s.to_string()).collect();
-    scene::load("free-jet", &set).unwrap().scene
+    let set: Vec<&str> = common::SMALL_FREE_JET.iter().chain(extra).copied().collect();
+    common::load("free-jet", &set)
 }
 
 fn count(s: &Snapshot, kind: Kind, f: impl Fn(f64, f64) -> bool) -> usize {

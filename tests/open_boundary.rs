@@ -1,22 +1,16 @@
-//! Inflow and outflow buffers on the `open-channel` scene (issue 3's first target).
+//! Open boundaries: inflow and outflow buffers on the `open-channel` scene, and the free jet's
+//! pressure sides.
 
 use jetsph::diagnostics::reference;
 use jetsph::headless::{self, RunOptions};
 use jetsph::scene;
 
-/// Ten flow-through times of uniform channel flow through an inflow and an outflow buffer.
-///
-/// - Mass is booked exactly: initial + in - out = final (to rounding).
-/// - Over the last flow-through time the mass flow in equals the flow out (measured 0.2 %
-///   apart, bound 1 %), and the particle count and kinetic energy are steady over the second
-///   half (measured 0.0 % and 0.01 %, bound 1 %).
-/// - The mean depth, fluid volume over channel length (each particle dx^2), stays within 1 %
-///   of H at every output (measured: at most 0.7 % above).
-/// - The local surface level, the highest particle of each 0.1 m slab plus dx/2, stays within
-///   2 % of H (measured: 1.7 % above in the two slabs behind the inlet, 0.1-1.0 % elsewhere).
-///   That measure moves in steps of a fraction of dx = 10 % of H, so 2 % is twice its
-///   resolution. Before the inlet left its pressure free (velocity imposed alone), the mean
-///   depth drifted 1.7 % and the inlet slab's level 2.1 % above H.
+/// Ten flow-through times of uniform channel flow through an inflow and an outflow buffer: mass
+/// booked exactly; over the last flow-through time flow in equals flow out (measured 0.2 %
+/// apart, bound 1 %); particle count and kinetic energy steady over the second half (0.0 % and
+/// 0.01 %, bound 1 %); the mean depth within 1 % of H at every output (at most 0.7 % above);
+/// each 0.1 m slab's surface level (its highest particle plus dx/2, which moves in steps of a
+/// fraction of dx = 10 % of H) within 2 % of H (1.7 % above behind the inlet).
 #[test]
 fn open_channel_holds_depth_and_flow() {
     let loaded = scene::load("open-channel", &[]).unwrap();
@@ -81,10 +75,8 @@ fn free_jet_stays_whole_through_pressure_zones() {
 /// size (20 b x 12 b) with the jet at 1 mm/s (c0 and the background pressure of the 0.1 m/s
 /// jet kept), 3 s. Every fluid particle stays below 2 mm/s (measured: 0.96 mm/s, the nozzle's
 /// own fluid; 1.05 mm/s at the former p_b = 5 Pa) and the box's mean pressure within 0.05 Pa
-/// of the sides' 0 (measured -0.006 Pa). Before the strips on the top and bottom reached into
-/// the corners beside the outlet, the corners' truncated kernels let the background pressure
-/// push fluid out there: 15.7 mm/s and -0.49 Pa here (measured with the corners left empty,
-/// p_b = 5 Pa).
+/// of the sides' 0 (measured -0.006 Pa; with the corners beside the outlet left out of the
+/// strips, 15.7 mm/s and -0.49 Pa).
 #[test]
 fn still_water_behind_pressure_sides_stays_still() {
     use jetsph::diagnostics::reference::FREE_JET_BOX;
@@ -105,14 +97,11 @@ fn still_water_behind_pressure_sides_stays_still() {
 
 /// Sides that carry the jet's entrainment flow (`entrainment = k` on a pressure zone): the
 /// free jet's box in the study's size (20 b x 12 b), its top and bottom entraining, run past
-/// their start-up blend (2 L / U0 = 8 s) to 8.5 s (110 s on one thread). The fluid stays whole
-/// (count within 2 %; measured 1.0104 of the start) and mass is booked exactly; every strip
-/// particle on those sides moves with `Entrainment::strip_velocity` of the nozzle's jet (K =
-/// 0.79 U0^2 b) at its place, within 1 % of the flow's speed (measured 5.2e-5: the strips move
-/// by the normal part of it after taking it); and the volume flux they carry across each side,
-/// sum u_n dx^2 / L, is the imposed one within 5 % (measured 0.976 of it, 1.895e-3 m^2/s; the
-/// potential flow's own, psi at the side's far end, is 2.238e-3, of which the plate's boundary
-/// layer takes 13 %).
+/// their start-up blend (2 L / U0 = 8 s) to 8.5 s. The fluid stays whole (count within 2 %;
+/// measured 1.0104) and mass is booked exactly; every strip particle on those sides moves with
+/// `Entrainment::strip_velocity` (K = 0.79 U0^2 b) within 1 % of the flow's speed (measured
+/// 5.2e-5); the volume flux they carry across each side, sum u_n dx^2 / L, is the imposed one
+/// within 5 % (measured 0.976 of it).
 #[test]
 fn entraining_sides_carry_the_jets_entrainment_flow() {
     use jetsph::diagnostics::reference::FREE_JET_BOX;

@@ -1,25 +1,14 @@
-//! Stability where SPH methods are known to fail (issue 5): pressure noise without density
-//! diffusion, the tensile instability, the detection of a run going unstable, and long runs
-//! through open boundaries. Each bound is stated with the numbers measured when it was set
-//! (release test profile).
+//! Stability where SPH methods are known to fail: pressure noise without density diffusion,
+//! the tensile instability, the detection of a run going unstable, and long runs through open
+//! boundaries. Each bound is stated with the numbers measured when it was set (release test
+//! profile).
 
-use std::process::Command;
+mod common;
 
+use common::{load, run};
 use jetsph::diagnostics::{noise, reference};
-use jetsph::headless::{self, RunOptions, RunReport};
-use jetsph::scene::{self, Scene};
+use jetsph::headless::{self, RunOptions};
 use jetsph::sph::Solver;
-
-fn load(case: &str, set: &[&str]) -> Scene {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    scene::load(case, &set).expect("scene loads").scene
-}
-
-fn run(case: &str, set: &[&str]) -> (Scene, RunReport) {
-    let sc = load(case, set);
-    let report = headless::run(&sc, &RunOptions::default()).expect("run");
-    (sc, report)
-}
 
 /// Pressure noise of a still tank after 2 s: RMS of p - <p> over rho0 g H (diagnostics::noise).
 fn hydrostatic_noise(set: &[&str]) -> f64 {
@@ -46,36 +35,39 @@ fn pressure_noise_without_delta_far_above_delta_sph() {
     assert!(without > 4.0 * with, "noise {without} without delta vs {with} with");
 }
 
-/// (b) Tensile instability: where the pressure is negative, SPH particles attract and pair
-/// up (clump) unless the pressure term stays repulsive (Marrone's switch, p_b - p_a where
-/// p_a < 0). The Taylor-Green vortex (50 x 50 particles) carries negative pressure in its
-/// vortex cores until t = 0.14 s, when the mean pressure has risen above the initial
-/// amplitude rho0 u0^2 / 2. Sampled every 0.02 s while any is negative, the nearest-neighbour
-/// distance of the particles at p < 0 stays above 0.8 dx (measured: at least 0.874 dx; none
-/// below dx / 2). Measured honestly: with the switch off this scene does not clump either (at
-/// least 0.865 dx), so the switch is not what protects it here; what does fail is the lattice
-/// at the stagnation points, at positive pressure, without particle shifting (see
-/// `taylor_green_without_shifting_is_caught_at_the_stagnation_points`).
+/// (b) Tensile instability: where the pressure is negative, SPH particles attract and pair up
+/// (clump) unless the pressure term stays repulsive (Marrone's switch, p_b - p_a where p_a <
+/// 0). The Taylor-Green vortex (50 x 50 particles) carries negative pressure in its cores until
+/// t = 0.14 s; sampled every 0.02 s, the nearest-neighbour distance of the particles at p < 0
+/// stays above 0.8 dx with the switch on (measured 0.847 dx) and, as this scene shows, off too
+/// (0.836 dx): with shifting its lattice holds either way, so the switch is not what protects it.
+/// (Without shifting the lattice fails at the stagnation points, at positive pressure: the next
+/// test.)
 #[test]
-fn taylor_green_tension_stays_free_of_clumping() {
-    let sc = load("taylor-green", &["resolution.dx=0.02"]);
-    assert!(sc.physics.tensile_switch && sc.physics.shifting, "the scene's defaults");
-    let mut solver = Solver::new(&sc);
-    let period = [Some(sc.domain.x), Some(sc.domain.y)];
-    let (mut sampled, mut worst) = (0usize, f64::INFINITY);
-    for k in 1..=7 {
-        solver.run_to(0.02 * k as f64).expect("stable");
-        let s = solver.snapshot();
-        let c = noise::clumping(&s, sc.resolution.dx, period, |i| s.p[i] < 0.0);
-        if c.n > 0 {
-            sampled += c.n;
-            worst = worst.min(c.min);
-            assert_eq!(c.below_half, 0.0, "t = {}: clumping {c:?}", s.t);
+fn taylor_green_tension_stays_free_of_clumping_with_or_without_the_switch() {
+    for switch in [true, false] {
+        let set = format!("physics.tensile_switch={switch}");
+        let sc = load("taylor-green", &["resolution.dx=0.02", &set]);
+        assert!(sc.physics.shifting, "the scene's default");
+        let mut solver = Solver::new(&sc);
+        let period = [Some(sc.domain.x), Some(sc.domain.y)];
+        let (mut sampled, mut worst) = (0usize, f64::INFINITY);
+        for k in 1..=7 {
+            solver.run_to(0.02 * k as f64).expect("stable");
+            let s = solver.snapshot();
+            let c = noise::clumping(&s, sc.resolution.dx, period, |i| s.p[i] < 0.0);
+            if c.n > 0 {
+                sampled += c.n;
+                worst = worst.min(c.min);
+                assert_eq!(c.below_half, 0.0, "{set}, t = {}: clumping {c:?}", s.t);
+            }
         }
+        eprintln!(
+            "taylor-green, {set}: nearest neighbour at p < 0 at least {worst:.3} dx over {sampled} samples"
+        );
+        assert!(sampled > 1000, "{set}: too little negative pressure to test: {sampled}");
+        assert!(worst > 0.8, "{set}: clumping at p < 0: nearest neighbour {worst} dx");
     }
-    eprintln!("taylor-green: nearest neighbour at p < 0 at least {worst:.3} dx over {sampled} samples");
-    assert!(sampled > 1000, "too little negative pressure to test: {sampled}");
-    assert!(worst > 0.8, "clumping at p < 0: nearest neighbour {worst} dx");
 }
 
 /// Without particle shifting the Taylor-Green lattice degrades at the stagnation points
@@ -144,10 +136,7 @@ fn forced_instability_stops_within_a_few_steps_naming_what_failed() {
         let snap = solver.snapshot();
         assert!(snap.rho.iter().chain(&snap.u).chain(&snap.x).all(|v| v.is_finite()), "caught before NaN");
 
-        let out = Command::new(env!("CARGO_BIN_EXE_jetsph"))
-            .args(["hydrostatic", "--no-window", "-q", "--threads", "1", "--set", set])
-            .output()
-            .expect("runs");
+        let out = common::jetsph(&["hydrostatic", "--no-window", "-q", "--threads", "1", "--set", set]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{stderr}");
         assert!(stderr.contains(&format!("error: {err}")), "the CLI names the same failure: {stderr}");
@@ -211,14 +200,13 @@ fn open_channel_three_flow_through_times() {
     channel_long_run(3.0);
 }
 
-/// Fifty flow-through times (about 200 s of one core): run with
-/// `cargo test --release --test stability -- --ignored`. Measured: mass and mean depth 0.50 %
+/// Fifty flow-through times (about 200 s of one core). Measured: mass and mean depth 0.50 %
 /// above the start (it fills a little in its first second, then holds), flow in and out
 /// matched over the last flow-through time to 0.00 %, surface levels at the end 1.001-1.017 H
 /// (the 1.7 % in the two slabs behind the inlet); 200 s wall on one thread. Before the volume
 /// relaxation: 0.67 % (0.50 % after 3 and 10 flow-through times), the same levels.
 #[test]
-#[ignore = "50 flow-through times take minutes"]
+#[ignore = "slow tier: 50 flow-through times"]
 fn open_channel_fifty_flow_through_times() {
     channel_long_run(50.0);
 }
@@ -250,7 +238,7 @@ fn surface_height(s: &jetsph::sph::Snapshot, dx: f64, x0: f64, x1: f64) -> f64 {
 /// exactly, the fluid particle count within 1 % of its start, and the water level, the free
 /// surface's mean height over the whole tank, within 1 % of H at every 0.5 s. Also reported,
 /// not bounded: the mean level far from the jet (0.25 m <= |x| < 0.45 m, 12.5-22.5 b out,
-/// short of the ends' strips), which stands 1-2 % low under the surface currents (see below),
+/// short of the ends' strips), which stands 1-2 % low under the surface currents,
 /// and the jet fluid's front (tracer >= 0.5) and when it first reaches the ends.
 fn tank_bottom_jet_long_run(n: f64) {
     let sc0 = load("tank-bottom-jet", &[]);
@@ -323,151 +311,11 @@ fn shifting_leaves_buffers_alone() {
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
 }
 
-/// Fifty flow-through times L / U0 (50 s; about an hour on two cores): run with
-/// `cargo test --release --test stability -- --ignored tank_bottom --nocapture`.
-/// Measured, in the CLI run of this test's output times (`jetsph tank-bottom-jet --no-window
-/// --threads 2 --set time.t_end=50 --set output.every=0.5`, 3313 s wall, 2.18e6
-/// particle-updates/s, 0.015 simulated s per wall s): stable to 50 s, mass booked to 6.3e-11
-/// kg/m, the count 0.9959-1.0023 of its start (worst drift 0.41 %, at 10 s), the level
-/// 0.9919-1.0033 H (worst at 38 s; 0.992-0.998 H from 5 s on, no trend), the far level
-/// 0.981-1.006 H (0.985-0.996 from 10 s on). The walls held fluid off the bed 58464 times
-/// (`wall_contacts`), in bursts from 23 s on (up to 7519 in half a second at 42 s), near the
-/// ends: of the fluid standing lower than 1.2 mm in the 101 snapshots (a lattice's first row is
-/// at 2.5 mm), 154 particles, all lay within 6 cm of an end, 120 of them at the left one.
-/// Two changes at the ends got it there. The tensile switch is left out of pairs with the
-/// strips' particles (`tensile_at_outflow` in `equations::Model`), which took away the runaway
-/// traced below. And the ends' volume hold has an integral part
-/// (`open_boundary::VOLUME_INTEGRAL_TIME`): on its proportional part alone the count sat 0.35 %
-/// low from 5 s on (0.9955-0.9980), and the level, 0.4-0.8 % under the count's, with it.
-/// With the switch also left out of pairs with inflow particles, a run stopped by hand at 17 s
-/// had the count at 0.9959-1.0011 and the level at 0.9930-1.0033 H; that form was not kept, as
-/// it moves tank-top-jet's momentum flux past its bound (tests/jets.rs).
-/// Before these two changes the run FAILED, at 49.38 s and on the level. With the walls'
-/// no-penetration condition held on the positions (`Solver::hold_off_walls`), the same command
-/// (3731 s wall, 1.91e6 particle-updates/s) went on through the crossing that stopped it at
-/// 23.49 s, below: the same particle sat on the bed for about 0.1 s, 1100 Pa below
-/// hydrostatic and sliding in at 0.27 m/s, then lifted off (1040 contacts by 24 s, 1428 in all,
-/// in bursts at 23.5-24, 29.5, 35 and 45-46.5 s). It stopped at 49.38 s in tension: fluid
-/// particle 76888 at (-0.4992, 0.1135) m at -10.2 % density, a strip particle 0.38 s before at
-/// (-0.5097, 0.1127) m moving out at 0.023 m/s near the height where the end's flow turns (out
-/// above, in below). Up to there the count held at 0.9946-1.0014 of its start and the far level
-/// at 0.9822-1.0059 H, mass booked to 1.8e-11 kg/m, but the level reached 0.9896 H at 27.5 s,
-/// 0.04 % past its bound (0.9896-0.9952 H over 10-49 s, 0.9901-0.9910 at 27-30.5 s; the run
-/// without the condition had 0.9908 at 14.5 s).
-/// The same stop, in tension just in from a strip, came at 4.57 s with the bed no-slip only
-/// within 0.1 m of the slot, free-slip beyond (a branch since lost, `exp/slip-apron` at
-/// `domain.slip_apron = 0.4`; rebuilt as a throwaway patch, it stopped on the same step, 4 cm
-/// up at the right end). Traced every 5 steps: strip particle 12294 crossed into the fluid at
-/// 0.11 m/s with two strip particles 0.48 and 0.51 dx from it; in the next 20 steps (2.2 ms)
-/// its speed doubled every 5, to 0.24, 0.45, 0.98 and 2.05 m/s into the fluid, as its density
-/// fell from 1007.9 to 1005.6, 990.9, 963.0 and 914.6 kg/m^3 (p = -1781 Pa at 0.45 m/s): a
-/// runaway. The close pair behind it gave the first kick; once it is in tension the tensile
-/// switch makes each of its pairs repulsive, p_b - p_a, growing as p_a falls, and the strip's
-/// particles, moved by their lanes and not by that force, push it on away from them, which
-/// stretches it further. With the switch left out of pairs with buffer particles (p_a + p_b
-/// there, which pulls a particle in tension back) that run passed 4.57 s and held to 8 s
-/// (density within 1.4 %, count 0.9983-1.0008). Left out so everywhere, the free jet stopped
-/// at 13.92 s, fluid at its outlet on the axis at -10.2 % density, drawn into the strip by
-/// p_a + p_b: hence only in tanks, and only against outflow particles.
-/// Before that condition the run stopped at 23.49 s (1783 s wall on two threads) when a fluid
-/// particle at (-0.4933, -0.0000) m left through the bed, a dx inside the left end. A CLI run
-/// (`jetsph tank-bottom-jet --no-window --threads 2 --set time.t_end=23.6 --set
-/// output.every=0.1`, whose steps land on other output times) stopped the same way at 21.85 s
-/// at the right end, (0.4949, -0.0000) m. Its snapshots show how: the ends' pressure strips
-/// stack their particles (from 5 s on 8-19 pairs closer than dx / 2 at any time, and 40-80
-/// closer than 0.7 dx; a lattice has none), as fluid that leaves joins them where it crosses
-/// and refills need only dx / 2 of room. Two stacked strip particles 0.42 dx apart, at 2.0 and
-/// 2.6 mm above the bed, entered together with the inflow along the bed (0.18-0.28 m/s, the
-/// fluid there 400 Pa below hydrostatic), and their repulsion drove the lower one through the
-/// bed within 45 ms (v = -0.16 m/s). Up to the stop: the count within 0.54 % of its start, the
-/// level 0.9908-1.0000 H (worst at 14.5 s), the far level 0.983-0.985 H, mass booked to
-/// 2.6e-11 kg/m; the jet fluid's front (tracer >= 0.5) reaches the ends at 4.5 s.
-/// Tried, not kept (branch `exp/strip-spacing`): the strips keeping their particles 0.6 dx
-/// apart (a stacked one dropped, refills needing 0.6 dx of room). It stopped the same way at
-/// 22.93 s, (0.4950, -0.0000) m, and drained the tank, as dropped strip particles no longer
-/// enter: the count 0.9895 of its start by 10 s (its worst drift 1.44 %), the level 0.9853 H at
-/// 15.5 s. So the stacking is not the whole cause. At the CLI run's stop the particle driven
-/// through stood at 2227 Pa with a neighbour 2.4 mm above it at 551 Pa (hydrostatic there is
-/// about 1950 Pa), the bed's dummies beside it at 1690-1920 Pa: the corner's inflow carries
-/// pressure spikes of more than 1000 Pa.
-/// Five more tries, each a CLI run of this test's output times (`--set time.t_end=50 --set
-/// output.every=0.5`), none kept, each stopped the same way, a fluid particle 0.4-5.6 mm inside
-/// an open end leaving through the bed:
-/// - the strips' lanes taking the fluid's velocity by a first-order fit, not a Shepard
-///   average, which is one-sided at the bed and ran 1.4 times the fluid's speed at 1.5 mm
-///   (`exp/strip-lane-fit`): 18.03 s, a strip particle entering with a stacked partner
-///   0.32 dx from it went 2.3 mm down in 30 ms;
-/// - a strip particle entering within dx / 2 of another dropped instead (6.6 % of those
-///   entering, mostly 5-10 cm up), the volume hold feeding their flux forward
-///   (`exp/entry-spacing`): 9.32 s; without the feed-forward the tank drained (count 0.9925
-///   at 12.5 s, level 0.9895 H at 10 s);
-/// - the bed's dummies under the strips free-slip (`exp/strip-bed-free-slip`): 13.27 s;
-/// - the strips' particles kept dx / 2 above the bed, as lanes left by fluid at 1.4-1.8 mm
-///   fed particles into the corner (`exp/strip-lane-clamp`): 12.92 s; fluid entering at
-///   2.5 mm sank to the bed, 480-600 Pa below hydrostatic;
-/// - the bed free-slip within 0.1 m of each end, under the strips too, no-slip between (a new
-///   `domain.slip_apron`, `exp/slip-apron`): 22.01 s at (0.4944, -0.0000) m. The particle
-///   that crossed had entered at 22.0 s, 2.2 mm above the bed and 0.54 dx from a strip
-///   particle, at rest vertically, and went 2.2 mm down in 14 ms (about 2 g); above it, 4-9 mm
-///   up, fluid stood 317-380 Pa over hydrostatic moving down at 0.09-0.14 m/s beside a particle
-///   740 Pa under it moving up, while the strips sat at hydrostatic.
-///
-/// The common state in the last snapshot before each stop: fluid within a dx of the end at
-/// 1.3-2.1 mm above the bed (a lattice's first row is at 2.5 mm), from 120 Pa above to 600 Pa
-/// below hydrostatic, several of them moving down at 0.07-0.16 m/s.
-///
-/// With the whole bed free-slip (`--set domain.bottom=free-slip`) the run held to 50 s (3586 s
-/// wall on two threads, 2.02e6 particle-updates/s): the count 0.9961-1.0006 of its start, the
-/// level 0.9910-1.0037 H (0.9910 at 48.5 s; 0.991-0.997 H from 10 s on, no trend), the far level
-/// 0.977-1.005 H, mass booked to 9.1e-11 kg/m. That passes this test's bounds, but it is not
-/// the scene: the jet's momentum flux then fails its bound, 1.15 J0 at 5 b (tests/jets.rs).
-/// The apron, which kept the jet within it (0.97-1.07 J0), did not hold, so the no-slip bed at
-/// the corner is not the cause by itself. Averaged over the snapshots from 9 s to 21.5 s or
-/// the stop, the fluid within 1 cm of an end and 5 mm of the bed stood 9 Pa over hydrostatic
-/// with the whole bed free-slip, and 37-179 Pa under it in each of the seven other runs read
-/// (six that stopped, 56 with the apron and 37 for the scheme as it is, and the entry-spacing
-/// run without its feed-forward, halted by hand at 12.5 s); over 2-9 s this did not separate
-/// them (the free-slip bed's -25 Pa at 5-9 s among the others' -21 to -71), so this reading
-/// takes 20 s of simulation. The inflow within 5 cm of the ends and 1 cm of the bed was
-/// 0.14-0.15 m/s with the bed free-slip there (either way), 0.05-0.09 m/s with it no-slip. The
-/// corner's suction and its fluid's pressure scatter (380 Pa over to 740 Pa under hydrostatic
-/// at the apron's stop, the strips at hydrostatic) set the scene for the crossing; a trace of
-/// the run as it is, every 10 steps over 23.49-23.51 s, showed the crossing itself: particle
-/// 42564 went down through the bed at a steady 0.15-0.18 m/s (density 1004.7-1005.4 kg/m^3)
-/// from the wall line to its first row of dummies, unresisted, which the no-penetration
-/// condition above now stops.
-///
-/// The first 10 s (50 jet transit times H / U0, the reading this test had before), measured
-/// with the scene's volume relaxation (tau = 1000 h / c0): stable to the end, mass
-/// booked exactly, the fluid count within 0.41 % of its start (0.9959-1.0014), the surface
-/// height 0.9927-1.0041 H, its worst at 7.0 s (1533 s wall on one thread beside another run).
-/// The level is the count's plus what the particles' spacing adds: 0.3 % below the count's
-/// level over 6-10 s. At the default tau = 2000 h / c0 it FAILED by 0.12 %: the surface
-/// 0.9888-1.0029 H (worst at 8.5 s, 0.7 % below the count's level by 8 s), the count
-/// 0.9958-1.0011. With the volume relaxation off (`--set physics.volume_relaxation=0`, the
-/// scheme before it) the particles crowded (n dx^2 1.012 in the bulk and 1.043 within 2 cm of
-/// the bed by 10 s, their densities unmoved) and the surface sank to 0.979 H at 10 s (below
-/// 0.99 H from 7.5 s) with the count at 0.9971-1.0010. A first form of the relaxation,
-/// tau = 1000 h / c0 with each particle's own volume error unsmoothed, held the surface at
-/// 0.9931-1.0035 H (count 0.9954-1.0005), but moved the tank jets' momentum flux past its 10 %
-/// bound at the nozzle (1.10 J0 at 5 b); smoothed, at the same tau, they keep it.
-/// The far level, 0.25-0.45 m from the jet, is 0.9831 H at worst (5 s) and 0.985-0.989 H
-/// over 6-10 s (0.9822 and 0.985-0.992 at tau = 2000). That window lies under the jet's
-/// surface currents, which run out to the ends at 0.31-0.62 m/s along the surface (the run
-/// without the relaxation, t = 4-10 s, 5 cm bins; 0.05-0.08 m/s back along the bed), so
-/// u^2 / (2 g H) is 2.5-10 % of H: the surface there stands in troughs and crests of
-/// 0.93-1.01 H, 5-15 cm apart, and no window short of the ends sits in still water.
-/// Before the volume hold (the ends at the imposed hydrostatic level alone, long waves
-/// radiated through them by Flather's condition), the count held to 4 s and then went from
-/// 0.985 (5 s) to 1.044 (9.5 s): once the recirculation reached the ends they exchanged fluid
-/// in two layers (out at 0.4-0.47 m/s along the surface, in at 0.14-0.37 m/s along the bed,
-/// drawn in by the recirculation's suction, 250-490 Pa below hydrostatic 1-5 cm inside), and
-/// the level could not set the net. A proportional-integral trim of the level on the volume
-/// held the count to 0.996-1.022 (G = 2, T = 2 s); at G = 4, T = 1 s a particle left through
-/// the bed. Also tried and not kept: the ends driving the level beside them to H, as a weir
-/// does (count 0.9920-1.0048, far level 0.986-0.992 H over 4-10 s).
+/// Fifty flow-through times L / U0 (50 s; about an hour on two cores). Measured (a CLI run of
+/// this test's output times): stable to 50 s, the count 0.9959-1.0023 of its start, the level
+/// 0.9919-1.0033 H. (measurements: docs/notes/2026-12-21-tank-long-run.md)
 #[test]
-#[ignore = "50 flow-through times take an hour or more"]
+#[ignore = "slow tier: 50 flow-through times, about an hour"]
 fn tank_bottom_jet_fifty_flow_through_times() {
     tank_bottom_jet_long_run(50.0);
 }
@@ -502,7 +350,7 @@ fn jet_pressure_noise_without_delta_far_above_delta_sph() {
 
 /// `jetsph ARGS` (the built binary): (exit code, stderr).
 fn cli(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_jetsph")).args(args).output().expect("runs");
+    let out = common::jetsph(args);
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 

@@ -1,10 +1,8 @@
-//! `jetsph study`: the table, the charts, resuming, and refusals (issue 5).
+//! `jetsph study`: the table, the charts, resuming, and refusals.
 
-use std::process::{Command, Output};
+mod common;
 
-fn jetsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_jetsph")).args(args).output().expect("runs")
-}
+use common::jetsph;
 
 fn read_rows(path: &std::path::Path) -> Vec<csv::StringRecord> {
     csv::Reader::from_path(path).unwrap().records().map(|r| r.unwrap()).collect()

@@ -1,6 +1,8 @@
 //! Validation of the headless solver against exact solutions and published data.
 //! Each tolerance is stated with the error measured when it was set (release test profile).
 
+mod common;
+
 use jetsph::diagnostics::{self, reference};
 use jetsph::headless::{self, RunOptions, RunReport};
 use jetsph::scene;
@@ -11,17 +13,16 @@ fn measure(sc: &scene::Scene, rep: &RunReport) -> reference::Measured {
     (r.error)(sc, &rep.series, &rep.last).expect("measure")
 }
 
+/// [`common::run`], which must end stable.
 fn run(case: &str, set: &[&str]) -> (scene::Scene, RunReport) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let loaded = scene::load(case, &set).expect("scene loads");
-    let report = headless::run(&loaded.scene, &RunOptions::default()).expect("run");
+    let (sc, report) = common::run(case, set);
     assert!(report.instability.is_none(), "{case}: {:?}", report.instability);
-    (loaded.scene, report)
+    (sc, report)
 }
 
 /// A still tank 0.5 m deep after 2 s: pressure RMS error 0.44 % of rho0 g H and largest
 /// speed 0.37 % of sqrt(g H) (0.40 % before the volume relaxation; h/dx = 1.5, dx = H / 25);
-/// bound 1 % each (issue 2).
+/// bound 1 % each.
 /// Every fluid particle stays in the tank (the solver stops a run on any that leaves).
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth() {
@@ -35,6 +36,13 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
     assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
 }
 
+/// Poiseuille's observed orders' bounds, 10 -> 20 and 20 -> 40 across: about 0.35 each side of
+/// those measured (1.56 and 0.92).
+const POIS_ORDER: [std::ops::Range<f64>; 2] = [1.2..1.9, 0.6..1.3];
+/// Taylor-Green's observed order's bounds at h/dx = 1.33, 25 -> 50 particles: about 0.3 each
+/// side of that measured (0.64).
+const TG_ORDER: std::ops::Range<f64> = 0.35..0.95;
+
 fn poiseuille_error(dx: Option<f64>) -> f64 {
     // The periodic length follows dx (the study's resize rule: 20 dx).
     let base = scene::load("poiseuille", &[]).unwrap().scene;
@@ -46,7 +54,7 @@ fn poiseuille_error(dx: Option<f64>) -> f64 {
 
 /// Steady Poiseuille profile at the scene's 20 particles across: relative L2 error 0.86 % when
 /// set (Morris viscosity, no-slip ghosts fitted linearly at the mirror points, h/dx = 1.5);
-/// bound 1 % (issue 2). At 40 across 0.46 % (u_max 0.43 % high: the viscous sum's lattice
+/// bound 1 %. At 40 across 0.46 % (u_max 0.43 % high: the viscous sum's lattice
 /// factor 0.997). At h/dx = 1.33 that factor (0.98) makes it 2.6 %; with Shepard-averaged
 /// ghosts the walls dragged as if 0.12-0.15 dx inside the fluid (3.2 % here, 1.8 % at 40).
 #[test]
@@ -56,7 +64,8 @@ fn poiseuille_profile_within_one_percent() {
     assert!(e < 0.01, "error {e}");
 }
 
-/// Errors fall as dx shrinks: 10, 20 and 40 particles across. The observed order is printed.
+/// Errors fall as dx shrinks, 10, 20 and 40 particles across, at observed orders within
+/// `POIS_ORDER` (measured: errors 2.54 %, 0.86 %, 0.46 %, orders 1.56 and 0.92; 5 s).
 #[test]
 fn poiseuille_converges() {
     let w = 0.001;
@@ -72,6 +81,7 @@ fn poiseuille_converges() {
             errs[i + 1]
         );
         assert!(errs[i + 1] < errs[i], "no convergence: {errs:?}");
+        assert!(POIS_ORDER[i].contains(&order), "order {order:.2} out of {:?}", POIS_ORDER[i]);
     }
 }
 
@@ -83,7 +93,7 @@ fn taylor_green_rate_error(set: &[&str]) -> f64 {
 /// Taylor-Green vortex at Re = 100, the scene's 50 x 50 particles at h/dx = 1.5, t in
 /// [0, 0.5]: the fitted decay rate of the kinetic energy is 0.71 % below 16 pi^2 / Re (0.68 %
 /// before the volume relaxation; 0.6-0.9 % over CFL 0.125-1 and shifting strengths 6-24: the
-/// weak compressibility's floor); bound 1 % (issue 2 asked for 2 %). With the viscous sum's former regularisation
+/// weak compressibility's floor); bound 1 %. With the viscous sum's former regularisation
 /// |r|^2 + 0.01 h^2 the rate was 2 % slow; with Sun et al.'s shifting strength (K = 1),
 /// 3.7 % fast. Without particle shifting the lattice degrades (the rate 2.6 times exact).
 #[test]
@@ -94,8 +104,9 @@ fn taylor_green_decay_rate_within_one_percent() {
 }
 
 /// At h/dx = 1.33 the particles' disorder adds dissipation that falls with dx: decay-rate
-/// errors at 25 x 25 and 50 x 50 particles 2.5 % -> 1.2 % (order 1.1) when set; the order is
-/// printed. (At the scene's h/dx = 1.5 both sit at the 0.4-0.7 % floor.)
+/// errors at 25 x 25 and 50 x 50 particles 1.89 % -> 1.22 %, order 0.64 (2 s), within
+/// `TG_ORDER`.
+/// (At the scene's h/dx = 1.5 both sit at the 0.4-0.7 % floor.)
 #[test]
 fn taylor_green_converges() {
     let ns = [25usize, 50];
@@ -112,16 +123,40 @@ fn taylor_green_converges() {
         errs[0], errs[1]
     );
     assert!(errs[1] < errs[0], "no convergence: {errs:?}");
+    assert!(TG_ORDER.contains(&order), "order {order:.2} out of {TG_ORDER:?}");
 }
 
 /// The dam break runs to T = 3.2 without a particle crossing a wall (the solver would stop
-/// it), conserves mass exactly, and its front only advances.
+/// it), conserves mass exactly, and its front (the foremost fluid particle,
+/// `diagnostics::surge_front`), sampled every 0.01 s, only advances until it meets the far
+/// wall, and stays there (within dx). Measured: it advances at every sample, by at least
+/// 0.56 dx, and meets the wall at t = 0.34 s.
 #[test]
 fn dam_break_runs_clean() {
-    let (sc, rep) = run("dam-break", &["output.every=0.01"]);
+    let sc = common::load("dam-break", &["output.every=0.01"]);
+    let dx = sc.resolution.dx;
+    let mut front = Vec::new();
+    let rep = headless::run_observed(&sc, &RunOptions::default(), 0.01, &mut |s| {
+        front.push(diagnostics::surge_front(&s.snapshot(), dx));
+        Ok(())
+    })
+    .unwrap();
+    assert!(rep.instability.is_none(), "{:?}", rep.instability);
     assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
     assert_eq!(rep.summary.particles_fluid_final, rep.series[0].n_fluid);
     assert!(rep.summary.sim_time >= sc.time.t_end - 1e-12);
+    let wall = sc.domain.x[1];
+    let meet = front.iter().position(|&f| f > wall - dx).expect("the front meets the far wall");
+    let least = front[..=meet].windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "dam break: {} fronts; least advance {:.3} dx before the wall, met at sample {meet}; then {:?} m",
+        front.len(),
+        least / dx,
+        &front[meet..]
+    );
+    assert!(meet > 20, "met the wall at sample {meet}: {front:?}");
+    assert!(least > 0.0, "the front went back by {} m: {front:?}", -least);
+    assert!(front[meet..].iter().all(|&f| f > wall - dx), "the front left the wall: {front:?}");
 }
 
 /// At a / 80 the top corner of the column slides down the back wall in tension; before walls
@@ -137,13 +172,11 @@ fn dam_break_fine_resolution_stays_out_of_walls() {
 ///
 /// - Koshizuka & Oka's (1996) MPS computation of the same collapse, on the same clock: within
 ///   3 % over T = 0.96-2.94 (measured 1.2 %). A second method, as inviscid as this one, agrees.
-/// - Martin & Moyce's (1952) measurements (their table for n^2 = 2; the earlier copy of it had
-///   a distorted time column, see assets/README.md). Both computations run ahead of the
-///   experiment by 10-19 % at equal T, because its column takes time to be released. With the
-///   experiment's start-up delay fitted (one parameter, 0.26 in T, 29 ms), the front is within
-///   5 % at every measured point from T = 0.84 (Z = 1.22) to the wall (measured 2.2 %), and
-///   runs at 0.97 of the measured speed over Z = 1.67-3.89. The delay is bounded to
-///   0.1-0.4 in T so that a front running at the wrong speed cannot hide behind it.
+/// - Martin & Moyce's (1952) measurements (their table for n^2 = 2, see assets/README.md),
+///   whose column takes time to be released: with that start-up delay fitted (measured 0.26 in
+///   T, bounded to 0.1-0.4 so that a wrong speed cannot hide behind it), the front is within
+///   5 % from T = 0.84 to the wall (measured 2.2 %) and runs at 0.97 of the measured speed
+///   over Z = 1.67-3.89 (bound 5 %).
 #[test]
 fn dam_break_front_matches_martin_moyce() {
     let sc = scene::load("dam-break", &[]).unwrap().scene;
