@@ -40,10 +40,10 @@ fn tank_top_jet_keeps_its_momentum() {
 /// The coflow jet in its 50 b channel, t = 5-7 s (the head leaves at 4.5 s): excess momentum
 /// flux within 10 % over 1-6 b, excess centreline velocity decaying monotonically over 2-30 b
 /// to below half, and the far field's log-log slopes within 0.2 of the wake's (-1/2, 1/2).
-/// Measured: J / J0 = 0.918, 0.926, 0.999, 0.902 at 1, 2, 4, 6 b; excess velocity 0.94 at 2 b
-/// falling to 0.37 at 30 b; far field -0.591 and 0.578. (At t = 2-3 s, the flow around the
-/// jet still gathering, J is 0.882 J0 at 2 b.) Further down the confined channel takes
-/// momentum from the jet (the Craya-Curtet effect): J is 0.88, 0.85, 0.64 J0 at 8, 10, 30 b.
+/// Measured: J / J0 = 0.918, 0.911, 1.004, 0.900 at 1, 2, 4, 6 b; excess velocity 0.94 at 2 b
+/// falling to 0.38 at 30 b; far field -0.577 and 0.547 (140 CPU-s). (At t = 2-3 s, the flow
+/// around the jet still gathering, J is 0.882 J0 at 2 b.) Further down the confined channel
+/// takes momentum from the jet (the Craya-Curtet effect): 0.88, 0.88, 0.64 J0 at 8, 10, 30 b.
 #[test]
 fn coflow_jet_keeps_its_momentum_and_decays() {
     let near = [1.0, 2.0, 4.0, 6.0];

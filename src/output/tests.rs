@@ -385,9 +385,10 @@ fn summary_json_parses_with_all_fields() {
     assert!(!tmp.path().join("summary.json.tmp").exists());
 }
 
-/// 100k particles: csv + vtp well under a second (run with `--ignored`, release/test profile).
+/// 100k particles: csv + vtp well under a second (release/test profile). A wall-clock bound,
+/// so in the slow tier, run on an idle machine.
 #[test]
-#[ignore]
+#[ignore = "slow tier: a wall-clock bound, for an idle machine"]
 fn write_100k_is_fast() {
     let n = 100_000;
     let f = |k: usize| (0..n).map(|i| (i * k) as f64 * 0.001_234_567 + 0.1).collect();
