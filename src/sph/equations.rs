@@ -17,9 +17,6 @@ use super::snapshot::Kind;
 use super::walls;
 use crate::scene::DensityDiffusion;
 
-/// The equation of state, at its old path for the open boundaries.
-pub use super::model::density;
-
 /// The pressure pair term p_a + p_b, or p_b - p_a where p_a < 0 and the tensile-instability
 /// switch is on (Marrone et al. 2011): repulsive pairs stay repulsive in tension.
 #[inline(always)]
@@ -341,6 +338,7 @@ simd_dispatch!(
 #[cfg(test)]
 mod tests {
     use super::super::kernel::Kernel;
+    use super::super::model::density;
     use super::*;
 
     /// A still, wall-less model on a lattice of spacing dx: laminar viscosity, no density

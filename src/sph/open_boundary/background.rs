@@ -119,7 +119,7 @@ mod tests {
     fn background_balance_cancels_each_rows_mean_pull() {
         let sc = scene::load("free-jet", &[]).unwrap().scene;
         let (dx, rho0, pbg) = (sc.resolution.dx, 1000.0, 1.0);
-        let kernel = Kernel::new(sc.resolution.h_over_dx * dx);
+        let kernel = Kernel::new(sc.h());
         let support = kernel.support();
         let z = zones(&sc, 3.0 * dx);
         let top = z.iter().find(|z| z.edge == Edge::Top).unwrap();

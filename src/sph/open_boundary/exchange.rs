@@ -10,7 +10,7 @@
 //! - A fluid particle leaving through an open side outside every outlet is deleted (mass out).
 
 use super::{Entrainment, ImposedPressure, Side, Zone, ZoneKind};
-use crate::sph::equations::density;
+use crate::sph::model::density;
 use crate::sph::particles::{ParticleInit, Particles};
 use crate::sph::snapshot::Kind;
 

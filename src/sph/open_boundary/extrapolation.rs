@@ -1,8 +1,8 @@
 //! What a buffer leaves free, extrapolated from the fluid beside it.
 
 use super::{Entrainment, Zone, ZoneKind};
-use crate::sph::equations::density;
 use crate::sph::kernel::Kernel;
+use crate::sph::model::density;
 use crate::sph::neighbours::CellGrid;
 use crate::sph::particles::Particles;
 use crate::sph::snapshot::Kind;

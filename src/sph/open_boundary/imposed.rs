@@ -1,6 +1,6 @@
 //! The pressure and density a zone imposes on its buffer particles.
 
-use crate::sph::equations::density;
+use crate::sph::model::density;
 
 /// The imposed pressure and density at height y: hydrostatic under a free surface at `level`,
 /// p = rho0 c0^2 (exp(g (level - y) / c0^2) - 1) (the initial state's profile), ambient (0)

@@ -2,7 +2,6 @@
 //! opening or closing.
 
 use super::Zone;
-use crate::scene::Profile;
 
 /// One lattice lane of a moving nozzle, opening or closing: its inflow speed's gain goes from
 /// `g0` to `g1` over [`LANE_BLEND`] from `t0`. A slot that jumped at once would shut off the
@@ -71,14 +70,11 @@ impl Zone {
     /// (uniform on a closing lane outside the slot) times the lane's gain.
     pub fn speed(&self, t: f64, tau: f64) -> f64 {
         let in_slot = tau >= self.span[0] && tau < self.span[1];
-        let shape = match self.profile {
-            Profile::Uniform => 1.0,
-            _ if !in_slot => 1.0,
-            Profile::Parabolic => {
-                let b = self.span[1] - self.span[0];
-                let e = 2.0 * (tau - self.span[0]) / b - 1.0;
-                1.5 * (1.0 - e * e)
-            }
+        let shape = if in_slot {
+            let b = self.span[1] - self.span[0];
+            self.profile.shape(2.0 * (tau - self.span[0]) / b - 1.0)
+        } else {
+            1.0
         };
         self.mean_speed(t) * shape * self.gain(t, tau)
     }
@@ -86,7 +82,7 @@ impl Zone {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use crate::scene::Profile;
     use crate::sph::open_boundary::channel;
 
     /// The parabolic profile's mean over the slot is the set velocity; the ramp is smooth.

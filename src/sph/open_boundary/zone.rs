@@ -100,12 +100,14 @@ pub fn slot_lanes(width: f64, dx: f64) -> usize {
 /// The frame of a side: origin, inward normal, tangent, and the side's extent along it.
 pub fn frame(scene: &Scene, edge: Edge) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
     let d = &scene.domain;
-    match edge {
-        Edge::Left => ([d.x[0], 0.0], [1.0, 0.0], [0.0, 1.0], d.y),
-        Edge::Right => ([d.x[1], 0.0], [-1.0, 0.0], [0.0, 1.0], d.y),
-        Edge::Bottom => ([0.0, d.y[0]], [0.0, 1.0], [1.0, 0.0], d.x),
-        Edge::Top => ([0.0, d.y[1]], [0.0, -1.0], [1.0, 0.0], d.x),
-    }
+    let (_, extent) = scene.side_of(edge);
+    let (origin, normal, tangent) = match edge {
+        Edge::Left => ([d.x[0], 0.0], [1.0, 0.0], [0.0, 1.0]),
+        Edge::Right => ([d.x[1], 0.0], [-1.0, 0.0], [0.0, 1.0]),
+        Edge::Bottom => ([0.0, d.y[0]], [0.0, 1.0], [1.0, 0.0]),
+        Edge::Top => ([0.0, d.y[1]], [0.0, -1.0], [1.0, 0.0]),
+    };
+    (origin, normal, tangent, extent)
 }
 
 /// The zones of a scene, buffers `depth` long: the nozzle first (it takes precedence over an
@@ -156,12 +158,7 @@ pub fn zones(scene: &Scene, depth: f64) -> Vec<Zone> {
         });
     }
     // The entraining zones' start-up blend, 2 L / U0 (see `EntrainmentSet`).
-    let ramp = scene.jet.as_ref().map_or(0.0, |j| {
-        let d = &scene.domain;
-        let along =
-            if matches!(j.side, Edge::Left | Edge::Right) { d.x[1] - d.x[0] } else { d.y[1] - d.y[0] };
-        2.0 * along / j.velocity
-    });
+    let ramp = scene.jet.as_ref().map_or(0.0, |j| 2.0 * scene.length_across(j.side) / j.velocity);
     let others = scene
         .outflow
         .iter()
