@@ -191,8 +191,7 @@ fn run_with_frames(
     cli: &Cli,
 ) -> Result<headless::RunReport, String> {
     use jetsph::render::frames::{FrameWriter, Style};
-    let res = &scene.resolution;
-    let style = Style { field: cli.field, range: cli.range, radius: 0.5 * res.dx, h: res.h_over_dx * res.dx };
+    let style = Style { field: cli.field, range: cli.range, radius: 0.5 * scene.resolution.dx, h: scene.h() };
     let mut writer = FrameWriter::new(dir, cli.size, style)?;
     if !cli.quiet {
         eprintln!("frames: rendering on {} into {}", writer.adapter(), dir.display());

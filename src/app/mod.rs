@@ -377,19 +377,25 @@ impl Worker {
     /// with a message, so the schedule only ever holds changes the solver accepts.
     fn queue(&mut self, mut c: JetChange) {
         self.message = None;
-        if self.run.solver().jet_velocity().is_none() {
+        let (Some(_), Some(limits)) = (self.run.solver().jet_velocity(), self.run.scene().jet_limits())
+        else {
             self.message = Some(format!("scene {} has no nozzle ([jet]) to control", self.run.scene().name));
             return;
-        }
+        };
         if let Some(v) = c.velocity
-            && !(v.is_finite() && v > 0.0)
+            && let Err(e) = limits.check_velocity(v)
         {
-            self.message = Some(format!("jet velocity: must be > 0 m/s (got {v})"));
+            self.message = Some(format!("jet velocity: {e}"));
             return;
         }
         if let Some(p) = c.position {
-            let [lo, hi] = self.run.scene().jet_position_range().unwrap_or([p, p]);
-            c.position = Some(p.clamp(lo, hi));
+            match limits.check_position(p) {
+                Ok(p) => c.position = Some(p),
+                Err(e) => {
+                    self.message = Some(format!("jet position: {e}"));
+                    return;
+                }
+            }
         }
         let t = self.run.solver().time();
         c.t = if self.run.solver().steps() == 0 { t } else { t + self.run.solver().dt().max(1e-9) };

@@ -173,7 +173,7 @@ fn poiseuille(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measure
 
 /// Hydrostatic: the last snapshot's pressure RMS error over rho0 g H (and max |v| / sqrt(g H)).
 fn hydrostatic(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measured, String> {
-    let depth = crate::sph::setup::depth(scene);
+    let depth = scene.depth();
     let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
     let (p, v) = super::hydrostatic_error(last, scene.fluid.rho0, g, scene.domain.y[0], depth);
     Ok(Measured { error: p, extra: vec![("max_speed_over_sqrt_gh", v)] })
@@ -183,7 +183,7 @@ fn hydrostatic(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measur
 /// (each fluid particle holds dx^2), and the mismatch of mass in and out over the last
 /// flow-through time L / U (see [`channel_flow_mismatch`]).
 fn open_channel(scene: &Scene, series: &[SeriesRow], _: &Snapshot) -> Result<Measured, String> {
-    let depth = crate::sph::setup::depth(scene);
+    let depth = scene.depth();
     let dx = scene.resolution.dx;
     let len = scene.domain.x[1] - scene.domain.x[0];
     let worst = channel_depth_error(series, dx, len, depth);

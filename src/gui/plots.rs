@@ -38,7 +38,7 @@ impl JetAxis {
         Some(JetAxis {
             profile: j.profile,
             nu: scene.fluid.nu,
-            alpha_h: scene.fluid.alpha * scene.resolution.h_over_dx * scene.resolution.dx,
+            alpha_h: scene.fluid.alpha * scene.h(),
             domain: (scene.domain.x, scene.domain.y),
             dx: scene.resolution.dx,
         })

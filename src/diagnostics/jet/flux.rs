@@ -79,13 +79,9 @@ pub fn momentum_flux_particles(
 }
 
 /// The kinematic momentum flux K = int u^2 dy of a slot of width `b` at mean velocity `u`
-/// (m^3/s^2): U^2 b for a uniform profile, 1.2 U^2 b for a parabolic one.
+/// (m^3/s^2): K = f U^2 b, f the profile's [`Profile::momentum_factor`] (1 uniform, 1.2 parabolic).
 pub fn nozzle_momentum_flux(profile: Profile, u: f64, b: f64) -> f64 {
-    let shape = match profile {
-        Profile::Uniform => 1.0,
-        Profile::Parabolic => 1.2,
-    };
-    shape * u * u * b
+    profile.momentum_factor() * u * u * b
 }
 
 #[cfg(test)]
