@@ -215,7 +215,8 @@ pub struct Fluid {
     /// Reference density rho0 (kg/m^3).
     #[serde(default = "default_rho0")]
     pub rho0: f64,
-    /// Physical kinematic viscosity nu (m^2/s); replaces `alpha` through alpha = 8 nu / (h c0).
+    /// Physical kinematic viscosity nu (m^2/s). Where set, the viscous term is Morris et al.'s
+    /// laminar form with this nu and `alpha` is not used (`sph::model::Viscosity::Laminar`).
     #[serde(default)]
     pub nu: Option<f64>,
     /// Artificial viscosity coefficient alpha (dimensionless), used when `nu` is absent.
@@ -277,7 +278,8 @@ pub struct Physics {
     /// jet's set-point U changes.
     #[serde(default)]
     pub background_pressure: f64,
-    /// The Mach factor of the sound speed rule c0 = factor * max(u_ref, sqrt(g H)).
+    /// The Mach factor of the sound-speed rule c0 = mach_factor max(u_ref, U_peak, sqrt(g H))
+    /// ([`Scene::sound_speed_rule`]).
     #[serde(default = "default_mach_factor")]
     pub mach_factor: f64,
     /// Volume relaxation: the time tau, in acoustic times h / c0, over which each particle's

@@ -242,7 +242,7 @@ fn validation_errors() {
     assert_eq!(f, "domain.top");
     let (f, m) = field("dam-break", &["physics.free_surface=false"]);
     assert_eq!(f, "physics.u_ref");
-    assert!(m.contains("c0 = mach_factor * max(u_ref, U_jet, sqrt(g H))"), "{m}");
+    assert!(m.contains("c0 = mach_factor * max(u_ref, U_peak, sqrt(g H))"), "{m}");
     let (f, m) = field("dam-break", &["resolution.dx=0.0001"]);
     assert_eq!(f, "resolution.dx");
     assert!(m.contains("particles"), "{m}");

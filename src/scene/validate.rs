@@ -253,7 +253,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if !(p.u_ref > 0.0 || (p.free_surface && g > 0.0) || scene.jet.is_some()) {
         bad(
             "physics.u_ref",
-            "gives no sound speed: c0 = mach_factor * max(u_ref, U_jet, sqrt(g H)) is 0; set \
+            "gives no sound speed: c0 = mach_factor * max(u_ref, U_peak, sqrt(g H)) is 0; set \
              physics.u_ref > 0 (the largest expected flow speed, m/s), a [jet], or \
              physics.free_surface = true with nonzero fluid.gravity"
                 .into(),
@@ -293,7 +293,8 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
     let p = &scene.physics;
     if p.mach_factor < 10.0 {
         w.push(format!(
-            "physics.mach_factor = {} breaks the seed's rule c0 >= 10 max|u|: density errors of order \
+            "physics.mach_factor = {} is below 10, so the rule c0 = mach_factor * max(u_ref, U_peak, \
+             sqrt(g H)) no longer keeps c0 >= 10 max|u|: density errors of order \
              (1 / mach_factor)^2 = {:.0} % are to be expected",
             p.mach_factor,
             100.0 / (p.mach_factor * p.mach_factor)
