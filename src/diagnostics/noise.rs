@@ -4,11 +4,11 @@
 use super::interpolate::{Binned, Interpolator};
 use crate::sph::{Kind, Snapshot};
 
-/// Pressure noise: the RMS of p_a - <p>_a over fluid particles with full kernel support in
-/// the fluid, divided by `scale`, where <p>_a = sum_b p_b W_ab / sum_b W_ab is the
+/// Pressure noise: the RMS of `p_a - <p>_a` over fluid particles with full kernel support in
+/// the fluid, divided by `scale`, where `<p>_a = sum_b p_b W_ab / sum_b W_ab` is the
 /// Shepard-smoothed pressure over the fluid (a included). Full support: sum_b W_ab dx^2 >= 0.95
 /// (1 on the lattice), which leaves out the free surface and the walls' neighbourhood, where
-/// the truncated kernel (or the walls' extrapolated pressure) would bias <p> for any field,
+/// the truncated kernel (or the walls' extrapolated pressure) would bias `<p>` for any field,
 /// noisy or not. The smoothing reproduces a linear field (a hydrostatic one) exactly on a
 /// symmetric neighbourhood, so what remains is the particle-scale noise.
 pub fn pressure_noise(s: &Snapshot, h: f64, dx: f64, scale: f64) -> f64 {

@@ -3,11 +3,11 @@
 //!
 //! Layout of an output folder `DIR` (see [`OutputDir`]):
 //! - `DIR/series.csv`: one [`SeriesRow`] per line, flushed after each row, so a run killed
-//!   midway keeps the rows written so far (columns: [`columns::SERIES`]).
+//!   midway keeps the rows written so far (columns: `columns::SERIES`).
 //! - `DIR/summary.json`: the [`Summary`], pretty JSON.
 //! - `DIR/jet.csv` (scenes with a nozzle): one [`JetRow`] per station along the jet's axis and
 //!   output interval: centreline velocity, half-widths, trajectory and momentum flux
-//!   (columns: [`columns::JET`]).
+//!   (columns: `columns::JET`).
 //! - `DIR/snapshots/NNNNNN.csv` and `DIR/snapshots/NNNNNN.vtp`: one [`Snapshot`] each,
 //!   numbered from `000000` in writing order.
 //! - `DIR/snapshots/index.csv` (`file,t`) and `DIR/snapshots/snapshots.pvd` (a ParaView

@@ -3,7 +3,7 @@
 //! [`load`] is the one entry point: it finds the text (built-in name or file path), parses it
 //! into a TOML table, applies `KEY=VALUE` overrides to the table, deserialises it into a
 //! [`Scene`] (unknown keys, wrong types and unknown variants are errors naming the dotted field)
-//! and [`validate`]s it. Every failure is one [`SceneError`] whose Display is one line.
+//! and [`validate`](fn@validate)s it. Every failure is one [`SceneError`] whose Display is one line.
 
 mod builtin;
 mod derived;

@@ -313,7 +313,8 @@ impl Default for Physics {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DensityDiffusion {
-    /// psi_ab = 2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba (Antuono et al. 2010).
+    /// `psi_ab = 2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba` (Antuono et al.
+    /// 2010).
     #[default]
     Antuono,
     /// psi_ab = 2 (rho_b - rho_a) (Molteni & Colagrossi 2009): erodes hydrostatic gradients.

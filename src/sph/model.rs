@@ -57,7 +57,8 @@ pub struct Model {
     pub diffusion: DensityDiffusion,
     pub tensile_switch: bool,
     /// Whether the switch also acts in pairs with outflow particles: not where pressure strips
-    /// sit under a free surface, a tank's open ends (see the pressure term of [`rates`]).
+    /// sit under a free surface, a tank's open ends (see the pressure term of
+    /// [`rates`](super::equations::rates)).
     pub tensile_at_outflow: bool,
     pub gravity: [f64; 2],
     /// The wall lines [x_min, x_max, y_min, y_max] of the fluid box (infinite where a side
@@ -65,7 +66,8 @@ pub struct Model {
     pub walls: [f64; 4],
     /// Background pressure p_b added to every gauge pressure in the momentum equation.
     pub p_background: f64,
-    /// 1 / tau of the volume relaxation (1/s; 0: off), see [`volume_error`].
+    /// 1 / tau of the volume relaxation (1/s; 0: off), see
+    /// [`volume_error`](super::equations::volume_error).
     pub volume_rate: f64,
     /// The Shepard sum of a full lattice support, [`Kernel::lattice_shepard`].
     pub lattice_shepard: f64,

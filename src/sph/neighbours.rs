@@ -83,7 +83,7 @@ impl Axis {
     }
 
     /// The cells `c - reach ..= c + reach` that exist (wrapped where periodic), each with the
-    /// code of the shift (0: none, 1: +len, 2: -len, see [`Axis::shift`]) that turns a
+    /// code of the shift (0: none, 1: +len, 2: -len, see `Axis::shifts`) that turns a
     /// coordinate difference to a particle there into the minimum-image one.
     #[inline(always)]
     fn around(&self, c: usize) -> ([(usize, u32); 5], usize) {

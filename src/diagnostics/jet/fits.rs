@@ -11,7 +11,7 @@ pub struct PowerLaw {
 
 /// Fits y = a (x - x0)^n to each of the series `ys` (sharing abscissae `xs` and one virtual
 /// origin x0, as a jet's centreline velocity and half-width do): for each x0 on a fine grid in
-/// [`x0_range`] below min(xs), least squares of log y on log(x - x0); the x0 with the smallest
+/// `x0_range` below min(xs), least squares of log y on log(x - x0); the x0 with the smallest
 /// summed residual wins. Returns one law a series.
 pub fn fit_power_laws(xs: &[f64], ys: &[&[f64]], x0_range: [f64; 2]) -> Vec<PowerLaw> {
     let xmin = xs.iter().copied().fold(f64::INFINITY, f64::min);
