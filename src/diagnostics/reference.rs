@@ -174,7 +174,7 @@ fn poiseuille(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measure
 /// Hydrostatic: the last snapshot's pressure RMS error over rho0 g H (and max |v| / sqrt(g H)).
 fn hydrostatic(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measured, String> {
     let depth = scene.depth();
-    let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+    let g = scene.g();
     let (p, v) = super::hydrostatic_error(last, scene.fluid.rho0, g, scene.domain.y[0], depth);
     Ok(Measured { error: p, extra: vec![("max_speed_over_sqrt_gh", v)] })
 }
@@ -252,7 +252,7 @@ fn free_jet_last(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Meas
 fn dam_break_scales(scene: &Scene) -> Result<(f64, f64), String> {
     let block = scene.fluid.blocks.first().ok_or("dam-break: the measure needs the fluid column")?;
     let a = block.x[1] - block.x[0];
-    let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+    let g = scene.g();
     Ok((a, (2.0 * g / a).sqrt()))
 }
 

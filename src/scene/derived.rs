@@ -1,6 +1,6 @@
 //! Quantities derived from a scene, each defined once here and used by validation, the
-//! particle setup and the solver alike: the smoothing length, the wall layers, the depth, the
-//! sound-speed rule, the exit profile's factors, and the check of a jet set-point.
+//! particle setup and the solver alike: the smoothing length, the wall layers, |g|, the
+//! depth, the sound-speed rule, the exit profile's factors, and the check of a jet set-point.
 
 use super::schema::{Edge, Profile, Scene};
 use super::validate::layers_needed;
@@ -21,6 +21,16 @@ impl Scene {
         self.domain.wall_layers.unwrap_or_else(|| layers_needed(self.resolution.dx, self.support()))
     }
 
+    /// The depth of the wall and buffer layers, wall_layers dx (m).
+    pub fn layers_depth(&self) -> f64 {
+        self.wall_layers() as f64 * self.resolution.dx
+    }
+
+    /// The magnitude g = |fluid.gravity| of the body force (m/s^2).
+    pub fn g(&self) -> f64 {
+        self.fluid.gravity[0].hypot(self.fluid.gravity[1])
+    }
+
     /// Depth H: the highest fluid block top above the domain's floor (m).
     pub fn depth(&self) -> f64 {
         self.fluid.blocks.iter().map(|b| b.y[1] - self.domain.y[0]).fold(0.0, f64::max)
@@ -38,7 +48,7 @@ impl Scene {
     /// The scene's sound-speed rule (see [`SoundSpeedRule`]).
     pub fn sound_speed_rule(&self) -> SoundSpeedRule {
         let p = &self.physics;
-        let g = self.fluid.gravity[0].hypot(self.fluid.gravity[1]);
+        let g = self.g();
         SoundSpeedRule {
             u_ref: p.u_ref,
             mach_factor: p.mach_factor,

@@ -173,7 +173,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     }
 
     // Particle count, walls included: catches a dx typo before allocating.
-    let layers = scene.wall_layers() as f64 * dx;
+    let layers = scene.layers_depth();
     let wall = |s: Side| if s.is_wall() { layers } else { 0.0 };
     let width = d.x[1] - d.x[0] + wall(d.left) + wall(d.right);
     let height = d.y[1] - d.y[0] + wall(d.bottom) + wall(d.top);
@@ -249,7 +249,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if !(p.u_ref.is_finite() && p.u_ref >= 0.0) {
         bad("physics.u_ref", format!("must be >= 0 (got {})", p.u_ref))?;
     }
-    let g = f.gravity[0].hypot(f.gravity[1]);
+    let g = scene.g();
     if !(p.u_ref > 0.0 || (p.free_surface && g > 0.0) || scene.jet.is_some()) {
         bad(
             "physics.u_ref",
@@ -340,7 +340,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             format!("must be a whole number of particle spacings dx = {dx} m (got {lanes:.3} dx)"),
         )?;
     }
-    let buffer = scene.wall_layers() as f64 * dx;
+    let buffer = scene.layers_depth();
     let reach = scene.length_across(j.side);
     if !(j.inset.is_finite() && j.inset >= 0.0 && j.inset < reach) {
         bad(

@@ -207,10 +207,10 @@ pub fn build_particles(
     parts
 }
 
-/// The pressure imposed on buffer particles: hydrostatic under the free surface (at the top
-/// of the deepest fluid block) where the scene has one, else ambient.
+/// The pressure imposed on buffer particles: hydrostatic under the free surface (at the
+/// depth H above the floor, [`Scene::depth`]) where the scene has one, else ambient.
 pub fn imposed_pressure(scene: &Scene, c0: f64) -> open_boundary::ImposedPressure {
-    let g = scene.fluid.gravity[0].hypot(scene.fluid.gravity[1]);
+    let g = scene.g();
     open_boundary::ImposedPressure {
         rho0: scene.fluid.rho0,
         c0,
@@ -229,7 +229,7 @@ mod tests {
     fn slot_in_wall_replaces_the_wall() {
         let sc = scene::load("free-jet", &[]).unwrap().scene;
         let c0 = sound_speed(&sc);
-        let zones = open_boundary::zones(&sc, sc.wall_layers() as f64 * sc.resolution.dx);
+        let zones = open_boundary::zones(&sc, sc.layers_depth());
         let p = build_particles(&sc, c0, &zones, &imposed_pressure(&sc, c0));
         let [b0, b1] = zones[0].span;
         assert!((b1 - b0 - sc.jet.as_ref().unwrap().width).abs() < 1e-12);

@@ -23,7 +23,7 @@ impl Solver {
         let kernel = model.kernel;
         let d = &scene.domain;
         let wall_layers = scene.wall_layers();
-        let layers = wall_layers as f64 * res.dx;
+        let layers = scene.layers_depth();
         let zones = open_boundary::zones(scene, layers);
         let imposed = setup::imposed_pressure(scene, c0);
         let parts = setup::build_particles(scene, c0, &zones, &imposed);
