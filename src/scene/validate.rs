@@ -173,7 +173,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     }
 
     // Particle count, walls included: catches a dx typo before allocating.
-    let layers = scene.wall_layers() as f64 * dx;
+    let layers = scene.layers_depth();
     let wall = |s: Side| if s.is_wall() { layers } else { 0.0 };
     let width = d.x[1] - d.x[0] + wall(d.left) + wall(d.right);
     let height = d.y[1] - d.y[0] + wall(d.bottom) + wall(d.top);
@@ -249,11 +249,11 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if !(p.u_ref.is_finite() && p.u_ref >= 0.0) {
         bad("physics.u_ref", format!("must be >= 0 (got {})", p.u_ref))?;
     }
-    let g = f.gravity[0].hypot(f.gravity[1]);
+    let g = scene.g();
     if !(p.u_ref > 0.0 || (p.free_surface && g > 0.0) || scene.jet.is_some()) {
         bad(
             "physics.u_ref",
-            "gives no sound speed: c0 = mach_factor * max(u_ref, U_jet, sqrt(g H)) is 0; set \
+            "gives no sound speed: c0 = mach_factor * max(u_ref, U_peak, sqrt(g H)) is 0; set \
              physics.u_ref > 0 (the largest expected flow speed, m/s), a [jet], or \
              physics.free_surface = true with nonzero fluid.gravity"
                 .into(),
@@ -293,7 +293,8 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
     let p = &scene.physics;
     if p.mach_factor < 10.0 {
         w.push(format!(
-            "physics.mach_factor = {} breaks the seed's rule c0 >= 10 max|u|: density errors of order \
+            "physics.mach_factor = {} is below 10, so the rule c0 = mach_factor * max(u_ref, U_peak, \
+             sqrt(g H)) no longer keeps c0 >= 10 max|u|: density errors of order \
              (1 / mach_factor)^2 = {:.0} % are to be expected",
             p.mach_factor,
             100.0 / (p.mach_factor * p.mach_factor)
@@ -339,7 +340,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
             format!("must be a whole number of particle spacings dx = {dx} m (got {lanes:.3} dx)"),
         )?;
     }
-    let buffer = scene.wall_layers() as f64 * dx;
+    let buffer = scene.layers_depth();
     let reach = scene.length_across(j.side);
     if !(j.inset.is_finite() && j.inset >= 0.0 && j.inset < reach) {
         bad(
