@@ -1,6 +1,8 @@
 //! `jetsph bench`: throughput of the full right-hand side (both neighbour passes, every
 //! term) on a periodic box of fluid (a Taylor-Green vortex, particle shifting off) at several
-//! particle counts, with the time split between neighbour search, sums and integration.
+//! particle counts, with the time split between neighbour search, sums and integration; and
+//! with `--scenes`, the real speed of whole scenes (open boundaries and outputs included),
+//! split by stage of the step.
 
 use std::time::Instant;
 
@@ -26,9 +28,130 @@ pub struct BenchArgs {
     /// Smoothing length over particle spacing.
     #[arg(long, default_value_t = 1.33)]
     pub h_over_dx: f64,
-    /// Time integrator (symplectic or rk4).
+    /// Time integrator (symplectic, verlet or rk4).
     #[arg(long, default_value = "symplectic")]
     pub integrator: String,
+    /// Instead of the lattice: run these scenes (built-in names or files), each from t = 0 as
+    /// a headless run does, outputs written to a temporary folder, e.g.
+    /// `--scenes tank-bottom-jet,free-jet,taylor-green`.
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Vec<String>,
+    /// Wall seconds each scene runs for (`--scenes`; it stops earlier at its t_end).
+    #[arg(long, default_value_t = 20.0)]
+    pub seconds: f64,
+    /// Scene field overrides for `--scenes`, as for a run (`--set time.integrator=verlet`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// One scene's measured speed (`--scenes`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SceneRow {
+    pub scene: String,
+    /// Fluid particles at the end.
+    pub particles: usize,
+    pub sim_time: f64,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub sim_seconds_per_wall_second: f64,
+    pub particle_updates_per_s: f64,
+    /// Shares of the wall time: neighbour search, pass 1, pass 2, shifting, integration, open
+    /// boundaries, checks, output (records and files), and the rest.
+    pub fractions: [f64; 9],
+}
+
+/// The names of [`SceneRow::fractions`].
+pub const STAGES: [&str; 9] =
+    ["neigh", "pass1", "pass2", "shift", "integ", "bounds", "checks", "output", "other"];
+
+/// Runs one scene from t = 0 for `seconds` of wall time (or to its t_end), writing its outputs
+/// into `out` as a headless run does, and splits the time by stage.
+pub fn measure_scene(case: &str, set: &[String], seconds: f64, out: &std::path::Path) -> Result<SceneRow> {
+    let loaded = scene::load(case, set).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let sc = loaded.scene;
+    let mut dir = Some(crate::output::OutputDir::create(out, sc.output.snapshots)?);
+    let start = Instant::now();
+    let mut run = crate::run::Run::new(sc.clone());
+    let mut t_output = 0.0;
+    let t0 = Instant::now();
+    crate::headless::write_record(&run, dir.as_mut())?;
+    t_output += t0.elapsed().as_secs_f64();
+    while !run.finished() && start.elapsed().as_secs_f64() < seconds {
+        let reached = run.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{case}: {e}"))?;
+        if reached {
+            let t0 = Instant::now();
+            crate::headless::write_record(&run, dir.as_mut())?;
+            t_output += t0.elapsed().as_secs_f64();
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let solver = run.solver();
+    let w = solver.work();
+    let stages = [
+        w.time_neighbours,
+        w.time_pass1,
+        w.time_pass2,
+        w.time_shifting,
+        w.time_integrate,
+        w.time_boundaries,
+        w.time_checks,
+        t_output,
+    ];
+    let other = (wall - stages.iter().sum::<f64>()).max(0.0);
+    let mut fractions = [0.0; 9];
+    for (f, t) in fractions.iter_mut().zip(stages.iter().chain([other].iter())) {
+        *f = t / wall;
+    }
+    Ok(SceneRow {
+        scene: sc.name.clone(),
+        particles: solver.totals().n_fluid,
+        sim_time: solver.time(),
+        steps: solver.steps(),
+        wall_s: wall,
+        sim_seconds_per_wall_second: solver.time() / wall,
+        particle_updates_per_s: w.particle_updates as f64 / wall,
+        fractions,
+    })
+}
+
+/// `jetsph bench --scenes`: each scene's speed and where its time goes, as a table.
+pub fn run_scenes(args: &BenchArgs) -> Result<()> {
+    println!(
+        "threads: {}, {} s of wall time a scene{}",
+        rayon::current_num_threads(),
+        args.seconds,
+        if args.set.is_empty() { String::new() } else { format!(", --set {}", args.set.join(" --set ")) }
+    );
+    print!(
+        "{:>16} {:>9} {:>8} {:>7} {:>10} {:>11}",
+        "scene", "particles", "t (s)", "steps", "sim s/s", "updates/s"
+    );
+    for s in STAGES {
+        print!(" {s:>6}");
+    }
+    println!();
+    let root = std::env::temp_dir().join(format!("jetsph-bench-{}", std::process::id()));
+    for case in &args.scenes {
+        let dir = root.join(case.replace(['/', '.'], "_"));
+        let r = measure_scene(case, &args.set, args.seconds, &dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        let r = r?;
+        print!(
+            "{:>16} {:>9} {:>8.4} {:>7} {:>10.4} {:>11.4e}",
+            r.scene,
+            r.particles,
+            r.sim_time,
+            r.steps,
+            r.sim_seconds_per_wall_second,
+            r.particle_updates_per_s
+        );
+        for f in r.fractions {
+            print!(" {:>5.1}%", 100.0 * f);
+        }
+        println!();
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    Ok(())
 }
 
 /// One measured size.
@@ -80,7 +203,7 @@ pub fn measure(n: usize, steps: u64, repeat: u32, h_over_dx: f64, integrator: &s
     }
     let split = [
         w.time_neighbours - w0.time_neighbours,
-        w.time_sums - w0.time_sums,
+        (w.time_pass1 + w.time_pass2 + w.time_shifting) - (w0.time_pass1 + w0.time_pass2 + w0.time_shifting),
         w.time_integrate - w0.time_integrate,
     ];
     let total: f64 = split.iter().sum::<f64>().max(1e-12);
@@ -120,8 +243,14 @@ pub fn check(args: &BenchArgs) -> Result<()> {
     if !(lo..=hi).contains(&args.h_over_dx) {
         bail!("--h-over-dx: must be in [{lo}, {hi}] (got {})", args.h_over_dx);
     }
-    if !matches!(args.integrator.as_str(), "symplectic" | "rk4") {
-        bail!("--integrator: must be symplectic or rk4 (got {})", args.integrator);
+    if !matches!(args.integrator.as_str(), "symplectic" | "verlet" | "rk4") {
+        bail!("--integrator: must be symplectic, verlet or rk4 (got {})", args.integrator);
+    }
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        bail!("--seconds: must be > 0 (got {})", args.seconds);
+    }
+    for case in &args.scenes {
+        scene::load(case, &args.set).map_err(|e| anyhow::anyhow!("--scenes: {e}"))?;
     }
     if args.steps == 0 {
         bail!("--steps: must be >= 1 (got 0)");
@@ -135,6 +264,9 @@ pub fn check(args: &BenchArgs) -> Result<()> {
 /// Runs the benchmark and prints a table.
 pub fn run(args: &BenchArgs) -> Result<()> {
     check(args)?;
+    if !args.scenes.is_empty() {
+        return run_scenes(args);
+    }
     println!(
         "threads: {}, h/dx = {}, integrator = {}, {} steps a size, best of {}",
         rayon::current_num_threads(),

@@ -56,23 +56,7 @@ pub fn run_observed(
     let mut run = Run::new(scene.clone());
     let mass_initial = run.solver().totals().mass;
     let mut series = Vec::new();
-    // The rows of an output time, written where there is an output folder.
-    let emit = |run: &Run, out: &mut Option<OutputDir>, series: &mut Vec<SeriesRow>| -> Result<()> {
-        let snapshots = out.as_ref().map(|o| o.snapshots_enabled());
-        let rec = run.record(snapshots.is_some(), snapshots == Some(true));
-        if let Some(o) = out.as_mut() {
-            o.write_series_row(&rec.series)?;
-            if let Some(snap) = &rec.snapshot {
-                o.write_snapshot(snap)?;
-            }
-            if let Some(rows) = &rec.jet {
-                o.write_jet_rows(rows)?;
-            }
-        }
-        series.push(rec.series);
-        Ok(())
-    };
-    emit(&run, &mut out, &mut series)?;
+    series.push(write_record(&run, out.as_mut())?);
     observe(run.solver())?;
     let mut next_observe = observe_every;
     let progress = Progress::new(opts.progress, scene.time.t_end);
@@ -95,7 +79,7 @@ pub fn run_observed(
             }
         };
         if reached {
-            emit(&run, &mut out, &mut series)?;
+            series.push(write_record(&run, out.as_mut())?);
             for note in run.solver_mut().take_notes() {
                 progress.note(&note);
             }
@@ -133,6 +117,23 @@ pub fn run_observed(
         o.write_summary(&summary)?;
     }
     Ok(RunReport { summary, instability, series, last: solver.snapshot() })
+}
+
+/// Records the run's current state and writes it where there is an output folder: the series
+/// row, the snapshot (where the folder takes snapshots) and the jet's rows. Returns the row.
+pub fn write_record(run: &Run, out: Option<&mut OutputDir>) -> Result<SeriesRow> {
+    let snapshots = out.as_ref().map(|o| o.snapshots_enabled());
+    let rec = run.record(snapshots.is_some(), snapshots == Some(true));
+    if let Some(o) = out {
+        o.write_series_row(&rec.series)?;
+        if let Some(snap) = &rec.snapshot {
+            o.write_snapshot(snap)?;
+        }
+        if let Some(rows) = &rec.jet {
+            o.write_jet_rows(rows)?;
+        }
+    }
+    Ok(rec.series)
 }
 
 /// Progress display: an indicatif bar on a terminal, plain lines every tenth otherwise.

@@ -354,6 +354,8 @@ pub enum Integrator {
     Symplectic,
     /// Classical 4-stage Runge-Kutta (4 right-hand sides a step, larger stable step).
     Rk4,
+    /// Stormer-Verlet with the density as a position-like variable (kick-drift-kick).
+    Verlet,
 }
 
 impl Integrator {
@@ -362,6 +364,7 @@ impl Integrator {
         match self {
             Integrator::Symplectic => 2,
             Integrator::Rk4 => 4,
+            Integrator::Verlet => 1,
         }
     }
     /// Default Courant number.
@@ -369,6 +372,7 @@ impl Integrator {
         match self {
             Integrator::Symplectic => 0.25,
             Integrator::Rk4 => 1.0,
+            Integrator::Verlet => 0.5,
         }
     }
 }

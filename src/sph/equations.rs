@@ -130,9 +130,10 @@ fn gradients_and_walls_impl(
 }
 
 /// Pass 2: `rates[a] = [du/dt, dv/dt, drho/dt]` for every fluid particle (zero for others).
-/// `aux` is pass 1's output.
+/// `aux` is pass 1's output. `MOM` and `CONT` select the momentum and continuity sums (the
+/// Verlet scheme takes them at different states); a sum left out keeps its slot of `rates`.
 #[inline(always)]
-fn rates_impl(
+fn rates_impl<const MOM: bool, const CONT: bool>(
     m: &Model,
     parts: &Particles,
     vol: &[f64],
@@ -174,18 +175,23 @@ fn rates_impl(
             let fvol = f * vol;
             let (ub, vb) = (parts.u[b], parts.v[b]);
             let fluid_b = is_fluid_like(kb);
-            if fluid_b && with_relaxation {
+            if CONT && fluid_b && with_relaxation {
                 e_sum += aux[b][3] * w * vol;
                 w_sum += w * vol;
             }
-            // Continuity: walls are static, so their velocity there is zero.
-            let (cu, cv) = if fluid_b { (ub - ua, vb - va) } else { (-ua, -va) };
-            div += (cu * rx + cv * ry) * fvol;
+            if CONT {
+                // Continuity: walls are static, so their velocity there is zero.
+                let (cu, cv) = if fluid_b { (ub - ua, vb - va) } else { (-ua, -va) };
+                div += (cu * rx + cv * ry) * fvol;
+            }
             // Density diffusion between fluid particles only: walls neither gain nor lose
             // mass, and a fluid-wall flux would feed back into the near-wall rows.
-            if fluid_b && with_diffusion {
+            if CONT && fluid_b && with_diffusion {
                 let grad_b = if with_gradient { [aux[b][0], aux[b][1]] } else { [0.0; 2] };
                 diff -= psi(rho_a, parts.rho[b], grad_a, grad_b, [rx, ry]) * fvol;
+            }
+            if !MOM {
+                return;
             }
             // A wall pushes but never pulls (a fluid particle in tension would be drawn
             // through it), and pushes at least with the impact pressure rho0 c0 u_n of a
@@ -232,13 +238,15 @@ fn rates_impl(
             Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 * m.rho0 * inv_rho,
             Viscosity::Laminar { nu } => nu * inv_rho,
         };
-        *out = [
-            -fp[0] * inv_rho + visc * fv[0] + m.gravity[0],
-            -fp[1] * inv_rho + visc * fv[1] + m.gravity[1],
-            -rho_a * div
+        if MOM {
+            out[0] = -fp[0] * inv_rho + visc * fv[0] + m.gravity[0];
+            out[1] = -fp[1] * inv_rho + visc * fv[1] + m.gravity[1];
+        }
+        if CONT {
+            out[2] = -rho_a * div
                 + m.diffusion_coef * diff
-                + if with_relaxation { m.volume_rate * rho_a * e_sum / w_sum } else { 0.0 },
-        ];
+                + if with_relaxation { m.volume_rate * rho_a * e_sum / w_sum } else { 0.0 };
+        }
     });
 }
 
@@ -327,9 +335,58 @@ simd_dispatch!(
     gradients_and_walls, gradients_and_walls_avx2, gradients_and_walls_impl,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &mut Vec<[f64; 4]>)
 );
+/// Both sums of pass 2.
+#[inline(always)]
+fn both_impl(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<true, true>(m, parts, vol, grid, aux, rates)
+}
+
+/// The momentum sum of pass 2 alone.
+#[inline(always)]
+fn momentum_impl(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<true, false>(m, parts, vol, grid, aux, rates)
+}
+
+/// The continuity sum of pass 2 alone.
+#[inline(always)]
+fn continuity_impl(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<false, true>(m, parts, vol, grid, aux, rates)
+}
+
+simd_dispatch!(
+    /// Pass 2, momentum only: `rates[a][0..2]` (see [`rates_impl`]).
+    momentum, momentum_avx2, momentum_impl,
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
+);
+simd_dispatch!(
+    /// Pass 2, continuity only: `rates[a][2]` (see [`rates_impl`]).
+    continuity, continuity_avx2, continuity_impl,
+    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
+);
 simd_dispatch!(
     /// Pass 2 (see [`rates_impl`]).
-    rates, rates_avx2, rates_impl,
+    rates, rates_avx2, both_impl,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(

@@ -55,6 +55,27 @@ pub fn symplectic_correct(s0: &State, k_half: &State, dt: f64) -> State {
     [s0[0] + 0.5 * dt * (s0[2] + u), s0[1] + 0.5 * dt * (s0[3] + v), u, v, s0[4] + dt * k_half[4]]
 }
 
+/// Stormer-Verlet (kick-drift-kick in the density): the first half-drift of position and
+/// density, `r' = r^n + dt/2 v^n`, `rho' = rho^n + dt/2 Drho^n`.
+#[inline(always)]
+pub fn verlet_drift(s: &State, drho: f64, dt: f64) -> State {
+    [s[0] + 0.5 * dt * s[2], s[1] + 0.5 * dt * s[3], s[2], s[3], s[4] + 0.5 * dt * drho]
+}
+
+/// Verlet's kick and second position half-drift from the half-drifted state:
+/// `v^{n+1} = v^n + dt a(r', rho')`, `r^{n+1} = r' + dt/2 v^{n+1}`.
+#[inline(always)]
+pub fn verlet_kick(s: &State, a: [f64; 2], dt: f64) -> State {
+    let (u, v) = (s[2] + dt * a[0], s[3] + dt * a[1]);
+    [s[0] + 0.5 * dt * u, s[1] + 0.5 * dt * v, u, v, s[4]]
+}
+
+/// Verlet's second density half-drift, `rho^{n+1} = rho' + dt/2 Drho(r^{n+1}, rho', v^{n+1})`.
+#[inline(always)]
+pub fn verlet_density(s: &State, drho: f64, dt: f64) -> State {
+    [s[0], s[1], s[2], s[3], s[4] + 0.5 * dt * drho]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,6 +118,35 @@ mod tests {
         assert!(e1 / e2 > 14.0, "rk4 ratio {}", e1 / e2);
         let (e1, e2) = (err(run_sym(0.1, 10)), err(run_sym(0.05, 20)));
         assert!(e1 / e2 > 3.5, "symplectic ratio {}", e1 / e2);
+    }
+
+    /// The Verlet updates on the acoustic pair q' = p, p' = -q (q in the density's slot, p in
+    /// the velocity's, as continuity and momentum couple them) and on x' = u: second order
+    /// (error ratio 4.01 per halving), and, being symplectic, no growth of the amplitude over
+    /// 10^5 steps at omega dt = 1.9, where the symplectic predictor-corrector's amplification
+    /// |1 + i z - z^2 / 2| = 2.06 a step makes it blow up.
+    #[test]
+    fn verlet_is_second_order_and_neutral_to_omega_dt_2() {
+        let run = |dt: f64, n: usize| {
+            let mut s: State = [0.0, 0.0, 0.0, 1.0, 1.0];
+            let mut drho = s[2];
+            for _ in 0..n {
+                let half = verlet_drift(&s, drho, dt);
+                let kicked = verlet_kick(&half, [-half[4], 0.0], dt);
+                drho = kicked[2];
+                s = verlet_density(&kicked, drho, dt);
+            }
+            s
+        };
+        let t = 1.0f64;
+        // q = cos t, p = -sin t; y = t (x' = u, u = 1 constant).
+        let err =
+            |s: State| ((s[4] - t.cos()).powi(2) + (s[2] + t.sin()).powi(2) + (s[1] - t).powi(2)).sqrt();
+        let (e1, e2) = (err(run(0.1, 10)), err(run(0.05, 20)));
+        assert!((3.8..4.2).contains(&(e1 / e2)), "verlet ratio {}", e1 / e2);
+        let s = run(1.9, 100_000);
+        // The invariant of the discrete map (a modified energy) bounds q and p.
+        assert!(s[4].abs() < 4.0 && s[2].abs() < 4.0, "amplitude grew: q = {}, p = {}", s[4], s[2]);
     }
 
     #[test]

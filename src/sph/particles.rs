@@ -13,6 +13,8 @@ pub struct Particles {
     pub v: Vec<f64>,
     pub rho: Vec<f64>,
     pub p: Vec<f64>,
+    /// Fluid only: Drho/Dt of the last continuity pass (the Verlet scheme's next half-drift).
+    pub drho: Vec<f64>,
     pub mass: Vec<f64>,
     pub tracer: Vec<f64>,
     pub kind: Vec<Kind>,
@@ -71,6 +73,7 @@ impl Particles {
         self.v.push(q.v);
         self.rho.push(q.rho);
         self.p.push(q.p);
+        self.drho.push(0.0);
         self.mass.push(q.mass);
         self.tracer.push(q.tracer);
         self.kind.push(q.kind);
@@ -91,6 +94,7 @@ impl Particles {
             &mut self.v,
             &mut self.rho,
             &mut self.p,
+            &mut self.drho,
             &mut self.mass,
             &mut self.tracer,
         ] {
@@ -117,6 +121,7 @@ impl Particles {
             &mut self.v,
             &mut self.rho,
             &mut self.p,
+            &mut self.drho,
             &mut self.mass,
             &mut self.tracer,
         ] {

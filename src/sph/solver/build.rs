@@ -72,6 +72,8 @@ impl Solver {
             scratch: PermuteScratch::default(),
             shift: Vec::new(),
             shifting: scene.physics.shifting,
+            verlet_ready: false,
+            a_max_last: 0.0,
             shifting_strength: scene.physics.shifting_strength,
             dx: res.dx,
             n_fluid0,

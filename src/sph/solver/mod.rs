@@ -34,13 +34,49 @@ pub struct Totals {
 /// Counters of the work done, for throughput figures.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Work {
-    /// Fluid particles times right-hand-side evaluations.
+    /// Fluid particles times right-hand-side evaluations (a Verlet step is one: one momentum
+    /// and one continuity sum).
     pub particle_updates: u64,
     pub rhs_evaluations: u64,
-    /// Seconds spent binning particles, in the two neighbour passes, and in the updates.
+    /// Seconds spent by stage: the neighbour search (sort and lists), pass 1 (density
+    /// gradients and the walls' extrapolation), pass 2 (momentum and continuity sums),
+    /// particle shifting, the integrator's updates, the open boundaries (buffers, exchange,
+    /// lanes, background balance) and the checks (stability, walls' hold, counts).
     pub time_neighbours: f64,
-    pub time_sums: f64,
+    pub time_pass1: f64,
+    pub time_pass2: f64,
+    pub time_shifting: f64,
     pub time_integrate: f64,
+    pub time_boundaries: f64,
+    pub time_checks: f64,
+}
+
+impl Work {
+    /// Seconds in all stages.
+    pub fn total_time(&self) -> f64 {
+        self.time_neighbours
+            + self.time_pass1
+            + self.time_pass2
+            + self.time_shifting
+            + self.time_integrate
+            + self.time_boundaries
+            + self.time_checks
+    }
+
+    /// The work done since `earlier`.
+    pub fn since(&self, earlier: &Work) -> Work {
+        Work {
+            particle_updates: self.particle_updates - earlier.particle_updates,
+            rhs_evaluations: self.rhs_evaluations - earlier.rhs_evaluations,
+            time_neighbours: self.time_neighbours - earlier.time_neighbours,
+            time_pass1: self.time_pass1 - earlier.time_pass1,
+            time_pass2: self.time_pass2 - earlier.time_pass2,
+            time_shifting: self.time_shifting - earlier.time_shifting,
+            time_integrate: self.time_integrate - earlier.time_integrate,
+            time_boundaries: self.time_boundaries - earlier.time_boundaries,
+            time_checks: self.time_checks - earlier.time_checks,
+        }
+    }
 }
 
 /// Where a jet issues from its nozzle.
@@ -93,6 +129,9 @@ pub struct Solver {
     scratch: PermuteScratch,
     shift: Vec<[f64; 2]>,
     shifting: bool,
+    /// Verlet: whether `parts.drho` holds the last continuity sum, and that step's largest |a|.
+    verlet_ready: bool,
+    a_max_last: f64,
     /// K of the shifting displacement (see [`super::equations::shifting`]).
     shifting_strength: f64,
     dx: f64,

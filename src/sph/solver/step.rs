@@ -69,8 +69,9 @@ impl Solver {
         self.sort_by_cell();
     }
 
-    /// One evaluation of the right-hand side at the current state into `self.rates`.
-    fn evaluate(&mut self) {
+    /// Pass 1 at the current state: volumes, density gradients, and the walls' extrapolated
+    /// pressure, density and ghost velocity.
+    fn pass1(&mut self) {
         let t1 = std::time::Instant::now();
         equations::volumes(&self.model, &self.parts, &mut self.vol);
         equations::gradients_and_walls(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
@@ -80,7 +81,13 @@ impl Solver {
                 [p.p[i], p.rho[i], p.u[i], p.v[i]] = *aux;
             }
         }
-        equations::rates(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        self.work.time_pass1 += t1.elapsed().as_secs_f64();
+    }
+
+    /// Removes the background pressure's mean pull beside pressure strips from the momentum
+    /// rates ([`open_boundary::balance_background`]).
+    fn balance_background(&mut self) {
+        let t1 = std::time::Instant::now();
         open_boundary::balance_background(
             &self.zones,
             &self.parts,
@@ -91,10 +98,75 @@ impl Solver {
             self.dx,
             &mut self.rates,
         );
-        let t2 = std::time::Instant::now();
-        self.work.time_sums += (t2 - t1).as_secs_f64();
+        self.work.time_boundaries += t1.elapsed().as_secs_f64();
+    }
+
+    /// Counts one right-hand-side evaluation over the fluid.
+    fn count_evaluation(&mut self) {
         self.work.rhs_evaluations += 1;
         self.work.particle_updates += self.parts.kind.iter().filter(|&&k| k == Kind::Fluid).count() as u64;
+    }
+
+    /// One evaluation of the right-hand side at the current state into `self.rates`.
+    fn evaluate(&mut self) {
+        self.pass1();
+        let t1 = std::time::Instant::now();
+        equations::rates(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        self.work.time_pass2 += t1.elapsed().as_secs_f64();
+        self.balance_background();
+        self.count_evaluation();
+    }
+
+    /// One Stormer-Verlet step with the density as a position-like variable:
+    /// ```text
+    /// r' = r^n + dt/2 v^n,  rho' = rho^n + dt/2 Drho^n,
+    /// v^{n+1} = v^n + dt a(r', rho', v^n),
+    /// r^{n+1} = r' + dt/2 v^{n+1},  rho^{n+1} = rho' + dt/2 Drho(r^{n+1}, rho', v^{n+1}),
+    /// ```
+    /// one pass 1 and one momentum sum at the half state, one continuity sum at the end, whose
+    /// Drho serves the next step's first half-drift (`parts.drho`). Returns the seconds spent
+    /// in the updates.
+    fn verlet_step(&mut self, dt: f64) -> f64 {
+        let (rho0, c0) = (self.model.rho0, self.model.c0);
+        let t1 = std::time::Instant::now();
+        let drho = std::mem::take(&mut self.parts.drho);
+        Self::update(&mut self.parts, rho0, c0, |i, s| integrator::verlet_drift(s, drho[i], dt));
+        self.parts.drho = drho;
+        let mut int_time = t1.elapsed().as_secs_f64();
+        self.pass1();
+        let t1 = std::time::Instant::now();
+        self.rates.resize(self.parts.len(), [0.0; 3]);
+        equations::momentum(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        self.work.time_pass2 += t1.elapsed().as_secs_f64();
+        self.balance_background();
+        let t1 = std::time::Instant::now();
+        let rates = &self.rates;
+        Self::update(&mut self.parts, rho0, c0, |i, s| {
+            integrator::verlet_kick(s, [rates[i][0], rates[i][1]], dt)
+        });
+        int_time += t1.elapsed().as_secs_f64();
+        // The volumes stay those of rho': the kick changes no density.
+        let t1 = std::time::Instant::now();
+        equations::continuity(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        self.work.time_pass2 += t1.elapsed().as_secs_f64();
+        self.count_evaluation();
+        let t1 = std::time::Instant::now();
+        let rates = &self.rates;
+        Self::update(&mut self.parts, rho0, c0, |i, s| integrator::verlet_density(s, rates[i][2], dt));
+        let (p, r) = (&mut self.parts, &self.rates);
+        p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
+        self.a_max_last = self.maxima().1;
+        int_time + t1.elapsed().as_secs_f64()
+    }
+
+    /// Before Verlet's first step: one full evaluation gives Drho^0 and the largest |a|.
+    /// Particles created later (buffers, nozzle lanes) start with Drho = 0.
+    fn verlet_start(&mut self) {
+        self.evaluate();
+        let (p, r) = (&mut self.parts, &self.rates);
+        p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
+        self.a_max_last = self.maxima().1;
+        self.verlet_ready = true;
     }
 
     /// Replaces each fluid particle's state s by `f(i, s)` in place (pressure from the
@@ -135,6 +207,18 @@ impl Solver {
         (v2.sqrt(), a2.sqrt())
     }
 
+    /// Largest |v| over the fluid and the buffers.
+    fn v_max(&self) -> f64 {
+        let p = &self.parts;
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&i| p.kind[i] != Kind::Wall)
+            .map(|i| p.u[i] * p.u[i] + p.v[i] * p.v[i])
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
     /// Advances by one adaptive step, never past `t_max`. On instability the state is left as
     /// it was found after the failing step and the reason returned.
     pub fn step(&mut self, t_max: f64) -> Result<(), Instability> {
@@ -143,11 +227,21 @@ impl Solver {
             Some(t) if t < t_max => t,
             _ => t_max,
         };
+        let t1 = std::time::Instant::now();
         self.follow_sound_speed();
         self.finish_lane_ramps();
+        self.work.time_boundaries += t1.elapsed().as_secs_f64();
         self.refresh_neighbours();
-        self.evaluate();
-        let (v_max, a_max) = self.maxima();
+        let verlet = self.integrator == Integrator::Verlet;
+        let (v_max, a_max) = if verlet {
+            if !self.verlet_ready {
+                self.verlet_start();
+            }
+            (self.v_max(), self.a_max_last)
+        } else {
+            self.evaluate();
+            self.maxima()
+        };
         let h = self.model.kernel.h();
         let mut dt = integrator::time_step(
             self.cfl,
@@ -181,11 +275,14 @@ impl Solver {
         }
         let t_int = std::time::Instant::now();
         let n = self.parts.len();
-        let p = &self.parts;
-        self.s0.clear();
-        self.s0.extend((0..n).map(|i| Self::state_of(p, i)));
+        if !verlet {
+            let p = &self.parts;
+            self.s0.clear();
+            self.s0.extend((0..n).map(|i| Self::state_of(p, i)));
+        }
         let mut int_time = t_int.elapsed().as_secs_f64();
         match self.integrator {
+            Integrator::Verlet => int_time += self.verlet_step(dt),
             Integrator::Symplectic => {
                 self.stage_and_store(|s0, k| integrator::symplectic_predict(s0, k, dt));
                 self.evaluate();
@@ -241,8 +338,9 @@ impl Solver {
                 *y += d[1];
             });
             self.shift = shift;
-            self.work.time_sums += t1.elapsed().as_secs_f64();
+            self.work.time_shifting += t1.elapsed().as_secs_f64();
         }
+        let t1 = std::time::Instant::now();
         if !self.keeps_lists() {
             self.wrap_positions();
         }
@@ -255,8 +353,11 @@ impl Solver {
         // The fluid count, for the drain check and the tank's volume; only open sides change it.
         let n_fluid = (!self.open_sides.is_empty())
             .then(|| self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count());
-        self.check(n_fluid)?;
+        let checked = self.check(n_fluid);
+        self.work.time_checks += t1.elapsed().as_secs_f64();
+        checked?;
         if !self.zones.is_empty() || !self.open_sides.is_empty() {
+            let t1 = std::time::Instant::now();
             let m = &self.model;
             let flows = open_boundary::entrainment_flows(&self.zones, self.t, self.nu);
             open_boundary::extrapolate_buffers(
@@ -298,6 +399,7 @@ impl Solver {
             self.mass_jet += ex.mass_nozzle;
             self.created += ex.created;
             self.deleted += ex.deleted;
+            self.work.time_boundaries += t1.elapsed().as_secs_f64();
         }
         Ok(())
     }
