@@ -125,7 +125,7 @@ fn headless_run_writes_the_documented_outputs() {
     assert!(read(&dir.path().join("snapshots/000002.vtp")).contains("<VTKFile"));
 }
 
-/// A sound speed far below the seed's rule (c0 = 2.2 m/s for a 0.5 m column) makes the
+/// A sound speed far below the rule c0 = mach_factor max(u_ref, U_peak, sqrt(g H)) (c0 = 2.2 m/s for a 0.5 m column) makes the
 /// density error leave its 10 % bound: exit code 1, status "unstable", a message saying when
 /// and where, and the outputs so far kept.
 #[test]

@@ -57,7 +57,7 @@ fn nozzle_moves_along_its_wall() {
     assert!(us.iter().all(|u| (u - 0.1).abs() < 1e-12), "{:?}", &us[..3]);
 }
 
-/// A faster jet raises the sound speed by the seed's rule c0 = 10 U0 as soon as its set-point
+/// A faster jet raises the sound speed by the rule c0 = mach_factor max(u_ref, U_peak, sqrt(g H)), here 10 U0 as soon as its set-point
 /// is given (the blend's faster end counts), the buffer reaches the new speed after the blend,
 /// and a slower jet lowers c0 again once blended in.
 #[test]

@@ -114,7 +114,7 @@ fn entraining_sides_carry_the_jets_entrainment_flow() {
     );
     let sc = scene::load("free-jet", &set).unwrap().scene;
     let (dx, y_top, x_end) = (sc.resolution.dx, sc.domain.y[1], sc.domain.x[1]);
-    let depth = jetsph::sph::setup::wall_layers(&sc) as f64 * dx;
+    let depth = sc.layers_depth();
     let mut sim = Solver::new(&sc);
     let start = sim.totals();
     sim.run_to(8.5).unwrap();

@@ -17,7 +17,7 @@ fn hydrostatic_noise(set: &[&str]) -> f64 {
     let (sc, rep) = run("hydrostatic", &all);
     assert!(rep.instability.is_none(), "{set:?}: {:?}", rep.instability);
     let (dx, h) = (sc.resolution.dx, sc.resolution.dx * sc.resolution.h_over_dx);
-    let depth = jetsph::sph::setup::depth(&sc);
+    let depth = sc.depth();
     noise::pressure_noise(&rep.last, h, dx, sc.fluid.rho0 * 9.81 * depth)
 }
 
@@ -358,7 +358,7 @@ fn cli(args: &[&str]) -> (Option<i32>, String) {
 const COFLOW_SHORT: [&str; 2] = ["domain.x=[0.0,0.3]", "fluid.blocks=[{x=[0.0,0.3],y=[0.0,0.2]}]"];
 
 /// (b) High Mach: a jet faster than the scene's `physics.u_ref` (coflow-jet: u_ref = 0.1 m/s
-/// is the current; its jet is 0.3 m/s) keeps the seed's rule c0 >= 10 max|u| by itself. At
+/// is the current; its jet is 0.3 m/s) keeps the rule c0 >= mach_factor max|u| (10 here) by itself. At
 /// 0.6 m/s from the start the solver's c0 is 6 m/s, not 10 u_ref = 1 m/s; raised to 0.6 m/s
 /// during a run (a schedule) c0 goes from 3 to 6 m/s and the headless run says so in a
 /// `note:` line. The fluid's largest speed stays under 1.1 c0 / 10 (the jet overshoots U0 a

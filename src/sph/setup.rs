@@ -12,21 +12,6 @@ use super::particles::{ParticleInit, Particles};
 use super::snapshot::Kind;
 use crate::scene::{InitFlow, Scene, Side};
 
-/// Sound speed at the scene's jet velocity ([`Scene::sound_speed`]).
-pub fn sound_speed(scene: &Scene) -> f64 {
-    scene.sound_speed(scene.jet.as_ref().map(|j| j.velocity))
-}
-
-/// Depth H ([`Scene::depth`]).
-pub fn depth(scene: &Scene) -> f64 {
-    scene.depth()
-}
-
-/// Wall layers ([`Scene::wall_layers`]).
-pub fn wall_layers(scene: &Scene) -> usize {
-    scene.wall_layers()
-}
-
 /// Cell-centre coordinates of the lattice along one axis: the interior `[min, max]` plus
 /// `layers` wall layers beyond each end that is a wall. Returns (coordinate, is_interior).
 fn axis_points(min: f64, max: f64, dx: f64, lo_wall: bool, hi_wall: bool, layers: usize) -> Vec<(f64, bool)> {
@@ -228,7 +213,7 @@ mod tests {
     #[test]
     fn slot_in_wall_replaces_the_wall() {
         let sc = scene::load("free-jet", &[]).unwrap().scene;
-        let c0 = sound_speed(&sc);
+        let c0 = sc.sound_speed(sc.jet.as_ref().map(|j| j.velocity));
         let zones = open_boundary::zones(&sc, sc.layers_depth());
         let p = build_particles(&sc, c0, &zones, &imposed_pressure(&sc, c0));
         let [b0, b1] = zones[0].span;

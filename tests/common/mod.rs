@@ -167,7 +167,8 @@ pub fn momentum_balance(
     let jet = sc.jet.clone().unwrap();
     let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
     // The hydrostatic profile the open ends impose (0 without a free surface).
-    let imposed = jetsph::sph::setup::imposed_pressure(&sc, jetsph::sph::setup::sound_speed(&sc));
+    let imposed =
+        jetsph::sph::setup::imposed_pressure(&sc, sc.sound_speed(sc.jet.as_ref().map(|j| j.velocity)));
     let hydro = |y: f64| imposed.at(y).0;
     let j0 = u0 * u0 * b;
     let reach = 5.0 * b;

@@ -112,9 +112,10 @@ mod tests {
     /// pressure's normal pull along each row and nothing else: a jittered fluid under the top
     /// strip of the free jet's box, periodic along it (0.2 m), p_b = 1 Pa. Before, the first
     /// row is pulled outwards on average (measured 2.6 mm/s^2); after, each particle that
-    /// reaches the strip is shifted by its window's mean pull, the row's mean pull is gone,
-    /// its fluctuations stay (their spread is kept within 20 %), the tangential pull is
-    /// untouched, and so is every other particle.
+    /// reaches the strip is shifted by its window's mean pull, every row's mean pull is gone
+    /// (row 0: to 2.5 % of it; the rows behind, whose mean is below their noise, to within two
+    /// standard errors), their fluctuations stay (spread kept within 20 %), the tangential
+    /// pull is untouched, and so is every other particle.
     #[test]
     fn background_balance_cancels_each_rows_mean_pull() {
         let sc = scene::load("free-jet", &[]).unwrap().scene;
@@ -192,20 +193,25 @@ mod tests {
             let before = members.iter().map(|&a| along(pull(a))).sum::<f64>() / n;
             let after =
                 members.iter().map(|&a| along(pull(a)) + along([rates[a][0], rates[a][1]])).sum::<f64>() / n;
-            if row == 0 {
-                assert!(before < -2e-3, "row 0 pulled {before} m/s^2 along n before (outwards < 0)");
-            }
-            if row == 0 {
-                // The windows are one-sided at the ends of the strip (0.3 and 0.5 m) and do
-                // not wrap, so the row's mean keeps a little (measured 2.5 % of it). In the
-                // rows behind, the mean is within the fluctuations' noise.
-                assert!(after.abs() < 0.05 * before.abs(), "row {row}: {before} -> {after}");
-            }
             let spread = |f: &dyn Fn(usize) -> f64| {
                 (members.iter().map(|&a| (f(a) - before).powi(2)).sum::<f64>() / n).sqrt()
             };
             let corrected = |a: usize| along(pull(a)) + along([rates[a][0], rates[a][1]]);
             let (s0, s1) = (spread(&|a| along(pull(a))), spread(&corrected));
+            if row == 0 {
+                assert!(before < -2e-3, "row 0 pulled {before} m/s^2 along n before (outwards < 0)");
+                // The windows are one-sided at the ends of the strip (0.3 and 0.5 m) and do
+                // not wrap, so the row's mean keeps a little (measured 2.5 % of it).
+                assert!(after.abs() < 0.05 * before.abs(), "row {row}: {before} -> {after}");
+            }
+            // Every row: the mean left is within 5 % of the mean before, or within two standard
+            // errors of the row's mean pull where the fluctuations hide the mean (row 1: 2.5 ->
+            // 1.1 mm/s^2, standard error 4.5 mm/s^2).
+            let standard_error = s0 / n.sqrt();
+            assert!(
+                after.abs() < (0.05 * before.abs()).max(2.0 * standard_error),
+                "row {row}: mean pull {before} -> {after}, standard error {standard_error}"
+            );
             assert!(s1 > 0.8 * s0, "row {row}: the fluctuations went from {s0} to {s1}");
             for &a in &members {
                 assert_eq!(rates[a][0], 0.0, "no tangential change");
