@@ -38,10 +38,38 @@ fn bad_input_gets_one_line_and_exit_2() {
     assert_bad_input(&["bench", "--h-over-dx", "9"], &["--h-over-dx", "[1, 3]"]);
     assert_bad_input(&["bench", "--integrator", "euler"], &["--integrator", "rk4"]);
     assert_bad_input(&["bench", "--steps", "0"], &["--steps"]);
+    assert_bad_input(&["bench", "--scenes", "nope"], &["--scenes", "nope"]);
+    assert_bad_input(&["bench", "--scenes", "taylor-green", "--seconds", "0"], &["--seconds"]);
+    assert_bad_input(
+        &["bench", "--scenes", "taylor-green", "--set", "time.integrator=euler"],
+        &["time.integrator", "verlet"],
+    );
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\n[domain\nx = [0, 1]\n").unwrap();
     assert_bad_input(&[bad.to_str().unwrap(), "--no-window"], &["bad.toml", "line 2"]);
+}
+
+/// `bench --scenes` runs each scene as a headless run does and prints a row per scene with its
+/// speed and every stage's share of the wall time, which sum to 100 %.
+#[test]
+fn bench_scenes_reports_speed_and_stages() {
+    let out =
+        jetsph(&["bench", "--threads", "1", "--scenes", "taylor-green,tank-bottom-jet", "--seconds", "0.5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let header = text.lines().find(|l| l.contains("sim s/s")).expect("a header");
+    for stage in jetsph::bench::STAGES {
+        assert!(header.contains(stage), "stage {stage} in {header}");
+    }
+    for scene in ["taylor-green", "tank-bottom-jet"] {
+        let row = text.lines().find(|l| l.trim_start().starts_with(scene)).expect("a row a scene");
+        let shares: f64 =
+            row.split_whitespace().filter_map(|w| w.strip_suffix('%')?.parse::<f64>().ok()).sum();
+        assert!((shares - 100.0).abs() < 0.5, "{scene}: stages sum to {shares} %");
+        let sim_per_wall: f64 = row.split_whitespace().nth(4).unwrap().parse().unwrap();
+        assert!(sim_per_wall > 0.0, "{row}");
+    }
 }
 
 /// `--list-cases` names every built-in scene, with its description, and the built-in scenes are

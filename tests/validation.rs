@@ -103,6 +103,25 @@ fn taylor_green_decay_rate_within_one_percent() {
     assert!(e < 0.01, "rate error {e}");
 }
 
+/// The Verlet scheme at its default CFL 0.5 (twice the symplectic scheme's step) on the same
+/// vortex: decay-rate error 0.76 % (symplectic 0.71 %), bound 1 %; and on the still tank,
+/// where its acoustic modes are undamped by the scheme itself: pressure RMS error 0.44 % of
+/// rho0 g H, largest speed 0.35 % of sqrt(g H) (symplectic 0.44 %, 0.37 %), bounds 1 %.
+#[test]
+fn verlet_keeps_taylor_green_and_the_still_tank() {
+    let e = taylor_green_rate_error(&["time.integrator=verlet"]);
+    eprintln!("taylor-green, verlet: decay rate error {e:.4}");
+    assert!(e < 0.01, "rate error {e}");
+    let (sc, rep) = run("hydrostatic", &["time.integrator=verlet"]);
+    let m = measure(&sc, &rep);
+    let (p_err, v_err) = (m.error, m.extra[0].1);
+    eprintln!(
+        "hydrostatic, verlet: pressure RMS error {p_err:.4} of rho0 g H, max speed {v_err:.4} of sqrt(gH)"
+    );
+    assert!(p_err < 0.01 && v_err < 0.01, "pressure error {p_err}, speed {v_err}");
+    assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
+}
+
 /// At h/dx = 1.33 the particles' disorder adds dissipation that falls with dx: decay-rate
 /// errors at 25 x 25 and 50 x 50 particles 1.89 % -> 1.22 %, order 0.64 (2 s), within
 /// `TG_ORDER`.
