@@ -308,7 +308,7 @@ fn shifting_impl(
 /// (detected at run time), else for the baseline x86-64. Results are identical either way: no
 /// floating-point contraction is enabled.
 macro_rules! simd_dispatch {
-    ($(#[$doc:meta])* $name:ident, $avx2:ident, $imp:ident, ($($arg:ident: $ty:ty),*)) => {
+    ($(#[$doc:meta])* $name:ident, $avx2:ident, $imp:path, ($($arg:ident: $ty:ty),*)) => {
         $(#[$doc])*
         pub fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
@@ -332,58 +332,19 @@ simd_dispatch!(
     gradients_and_walls, gradients_and_walls_avx2, gradients_and_walls_impl,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &mut Vec<[f64; 4]>)
 );
-/// Both sums of pass 2.
-#[inline(always)]
-fn both_impl(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &[[f64; 4]],
-    rates: &mut Vec<[f64; 3]>,
-) {
-    rates_impl::<true, true>(m, parts, vol, grid, aux, rates)
-}
-
-/// The momentum sum of pass 2 alone.
-#[inline(always)]
-fn momentum_impl(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &[[f64; 4]],
-    rates: &mut Vec<[f64; 3]>,
-) {
-    rates_impl::<true, false>(m, parts, vol, grid, aux, rates)
-}
-
-/// The continuity sum of pass 2 alone.
-#[inline(always)]
-fn continuity_impl(
-    m: &Model,
-    parts: &Particles,
-    vol: &[f64],
-    grid: &CellGrid,
-    aux: &[[f64; 4]],
-    rates: &mut Vec<[f64; 3]>,
-) {
-    rates_impl::<false, true>(m, parts, vol, grid, aux, rates)
-}
-
 simd_dispatch!(
     /// Pass 2, momentum only: `rates[a][0..2]` (see [`rates_impl`]).
-    momentum, momentum_avx2, momentum_impl,
+    momentum, momentum_avx2, rates_impl::<true, false>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
     /// Pass 2, continuity only: `rates[a][2]` (see [`rates_impl`]).
-    continuity, continuity_avx2, continuity_impl,
+    continuity, continuity_avx2, rates_impl::<false, true>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
     /// Pass 2 (see [`rates_impl`]).
-    rates, rates_avx2, both_impl,
+    rates, rates_avx2, rates_impl::<true, true>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
