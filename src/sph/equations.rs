@@ -2,7 +2,7 @@
 //! or one particle, and the two neighbour passes that apply them over all particles.
 //!
 //! Pass 1 (`gradients_and_walls`): for fluid particles the renormalised density gradient
-//! <grad rho>^L_a; for wall particles the dummy-particle extrapolation (walls.rs).
+//! `<grad rho>^L_a`; for wall particles the dummy-particle extrapolation (walls.rs).
 //! Pass 2 (`rates`): Drho/Dt (continuity + density diffusion) and Dv/Dt (pressure + viscosity
 //! + body force) of every fluid particle.
 //!
@@ -24,7 +24,7 @@ pub fn pressure_pair(pa: f64, pb: f64, tensile_switch: bool) -> f64 {
     if tensile_switch && pa < 0.0 { pb - pa } else { pa + pb }
 }
 
-/// psi_ab of the density diffusion: 2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba,
+/// psi_ab of the density diffusion: `2 (rho_b - rho_a) - (<grad rho>_a + <grad rho>_b) . r_ba`,
 /// with r_ba = -r_ab; the Molteni form drops the gradient correction.
 #[inline(always)]
 pub fn psi(rho_a: f64, rho_b: f64, grad_a: [f64; 2], grad_b: [f64; 2], rab: [f64; 2]) -> f64 {
@@ -72,8 +72,8 @@ pub fn min_eigenvalue(m: [f64; 3]) -> f64 {
 /// ```
 /// zero while the particles' spacing and their densities agree, positive where they crowd
 /// closer than their densities say (a truncated support reads as a deficit that is none, so
-/// there only crowding counts). The volume relaxation adds rho_a <e>_a / tau to Drho_a/Dt,
-/// <e>_a e's Shepard average around a, which keeps the smooth drift and not the particle noise.
+/// there only crowding counts). The volume relaxation adds `rho_a <e>_a / tau` to Drho_a/Dt,
+/// `<e>_a` e's Shepard average around a, which keeps the smooth drift and not the particle noise.
 #[inline(always)]
 pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
     let e = gamma - 1.0;
@@ -328,27 +328,27 @@ macro_rules! simd_dispatch {
 }
 
 simd_dispatch!(
-    /// Pass 1 (see [`gradients_and_walls_impl`]).
+    /// Pass 1 (see `gradients_and_walls_impl`).
     gradients_and_walls, gradients_and_walls_avx2, gradients_and_walls_impl,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &mut Vec<[f64; 4]>)
 );
 simd_dispatch!(
-    /// Pass 2, momentum only: `rates[a][0..2]` (see [`rates_impl`]).
+    /// Pass 2, momentum only: `rates[a][0..2]` (see `rates_impl`).
     momentum, momentum_avx2, rates_impl::<true, false>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
-    /// Pass 2, continuity only: `rates[a][2]` (see [`rates_impl`]).
+    /// Pass 2, continuity only: `rates[a][2]` (see `rates_impl`).
     continuity, continuity_avx2, rates_impl::<false, true>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
-    /// Pass 2 (see [`rates_impl`]).
+    /// Pass 2 (see `rates_impl`).
     rates, rates_avx2, rates_impl::<true, true>,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
 );
 simd_dispatch!(
-    /// Particle shifting (see [`shifting_impl`]).
+    /// Particle shifting (see `shifting_impl`).
     shifting, shifting_avx2, shifting_impl,
     (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, dx: f64, k_cfl_ma: f64, out: &mut Vec<[f64; 2]>)
 );
