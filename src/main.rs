@@ -37,6 +37,10 @@ struct Cli {
     /// No progress output.
     #[arg(long, short)]
     quiet: bool,
+    /// Run even where the estimate says the run would take more than 1e8 steps or write more
+    /// than 10 GB.
+    #[arg(long)]
+    force: bool,
     /// With --no-window: write PNG frames of the run into DIR (offscreen rendering).
     #[arg(long, value_name = "DIR")]
     frames: Option<PathBuf>,
@@ -133,6 +137,13 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     let loaded = scene::load(case, &set).map_err(|e| e.to_string())?;
     for w in scene::warnings(&loaded.scene) {
         eprintln!("warning: {}: {w}", loaded.origin);
+    }
+    if !cli.force {
+        let estimate = jetsph::run::Estimate::of(&loaded.scene);
+        let writes = cli.no_window && cli.out.is_some();
+        if let Some(why) = estimate.refusal(writes) {
+            return Err(format!("{}: {why}", loaded.origin));
+        }
     }
     if cli.frames.is_some() && !cli.no_window {
         return Err("--frames writes offscreen frames of a headless run: add --no-window".into());

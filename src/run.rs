@@ -96,3 +96,126 @@ impl Run {
         Record { series, snapshot: snap.filter(|_| snapshot), jet }
     }
 }
+
+/// Bytes a particle takes in one snapshot (its CSV row and its VTK PolyData entry): 275 in
+/// `tank-bottom-jet`'s snapshots (2.4 MB for 8,858 particles).
+pub const SNAPSHOT_BYTES_PER_PARTICLE: f64 = 300.0;
+
+/// Largest number of steps, and largest output size (bytes), a run may take without `--force`.
+pub const MAX_STEPS: f64 = 1e8;
+pub const MAX_OUTPUT_BYTES: f64 = 1e10;
+
+/// What a run of a scene will cost, estimated before it starts from the step that the scene
+/// implies: dt = min(cfl h / c0, k h^2 / nu, 0.25 sqrt(h / g), the output interval) with the
+/// sound speed of the fastest jet the scene sets ([`crate::sph::integrator::time_step`] with the velocity and
+/// acceleration terms left out, so the steps are a lower bound), and the snapshots' size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    pub dt: f64,
+    pub steps: f64,
+    /// The limit that sets dt, with the fields behind it.
+    pub step_limit: String,
+    pub fluid_particles: f64,
+    pub snapshots: f64,
+    pub output_bytes: f64,
+}
+
+impl Estimate {
+    pub fn of(scene: &Scene) -> Self {
+        let h = scene.h();
+        let jet_fastest = scene
+            .jet
+            .as_ref()
+            .map(|j| j.schedule.iter().filter_map(|c| c.velocity).fold(j.velocity, f64::max));
+        let c0 = scene.sound_speed(jet_fastest);
+        let cfl = scene.time.cfl.unwrap_or_else(|| scene.time.integrator.default_cfl());
+        let (nu, k) = match scene.fluid.nu {
+            Some(nu) => (nu, 0.125),
+            None => (scene.fluid.alpha * h * c0 / 8.0, 0.1),
+        };
+        let acoustic = cfl * h / c0;
+        let viscous = if nu > 0.0 { k * h * h / nu } else { f64::INFINITY };
+        let g = scene.g();
+        let force = if g > 0.0 { 0.25 * (h / g).sqrt() } else { f64::INFINITY };
+        // Every step ends at or before the next output time.
+        let every = output_interval(scene);
+        let dt = acoustic.min(viscous).min(force).min(every);
+        let step_limit = if dt == every {
+            format!("output.every = {every:e} s: each step ends at or before the next output time")
+        } else if dt == acoustic {
+            format!(
+                "the acoustic limit time.cfl h / c0 (time.cfl = {cfl}, h = {h:.3e} m, c0 = {c0:.3e} m/s from \
+                 physics.mach_factor = {} times the fastest of physics.u_ref, jet.velocity and sqrt(g H))",
+                scene.physics.mach_factor
+            )
+        } else if dt == viscous {
+            format!(
+                "the viscous limit {k} h^2 / nu (nu = {nu:.3e} m^2/s from fluid.nu or fluid.alpha, h = {h:.3e} m)"
+            )
+        } else {
+            format!("the body-force limit 0.25 sqrt(h / g) (h = {h:.3e} m from resolution.dx)")
+        };
+        let dx = scene.resolution.dx;
+        let fluid_particles: f64 =
+            scene.fluid.blocks.iter().map(|b| (b.x[1] - b.x[0]) * (b.y[1] - b.y[0]) / (dx * dx)).sum();
+        let snapshots = if scene.output.snapshots { (scene.time.t_end / every).floor() + 2.0 } else { 0.0 };
+        Estimate {
+            dt,
+            steps: scene.time.t_end / dt,
+            step_limit,
+            fluid_particles,
+            snapshots,
+            output_bytes: snapshots * fluid_particles * SNAPSHOT_BYTES_PER_PARTICLE,
+        }
+    }
+
+    /// Why a run is refused without `--force`: more than [`MAX_STEPS`] steps or more than
+    /// [`MAX_OUTPUT_BYTES`] of snapshots (`writes`: whether it writes any), in one line.
+    pub fn refusal(&self, writes: bool) -> Option<String> {
+        if self.steps.is_nan() || self.steps > MAX_STEPS {
+            return Some(format!(
+                "the run would take about {:.1e} steps (dt about {:.1e} s, set by {}; time.t_end over dt), \
+                 more than {MAX_STEPS:.0e}: add --force to run it anyway",
+                self.steps, self.dt, self.step_limit
+            ));
+        }
+        if writes && self.output_bytes > MAX_OUTPUT_BYTES {
+            return Some(format!(
+                "the run would write about {:.1} GB ({:.0} snapshots, output.every and time.t_end, of {:.0} fluid \
+                 particles, resolution.dx), more than {:.0} GB: add --force to write them anyway",
+                self.output_bytes / 1e9,
+                self.snapshots,
+                self.fluid_particles,
+                MAX_OUTPUT_BYTES / 1e9
+            ));
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every built-in scene runs unrefused, writing its snapshots, and so does the tank's
+    /// 50 s run (4.2e5 steps estimated, as the 50 s run took); a jet at 1e9 m/s is refused on
+    /// its step count and a snapshot every nanosecond on its steps (each ends at an output).
+    #[test]
+    fn estimates_refuse_only_runs_that_cannot_finish() {
+        for (name, _) in crate::scene::builtin_list() {
+            let sc = crate::scene::load(&name, &[]).unwrap().scene;
+            let e = Estimate::of(&sc);
+            assert!(e.refusal(true).is_none(), "{name}: {e:?}");
+            assert!(e.steps > 0.0 && e.output_bytes > 0.0, "{name}: {e:?}");
+        }
+        let long = crate::scene::load("tank-bottom-jet", &["time.t_end=50.0".into()]).unwrap().scene;
+        let e = Estimate::of(&long);
+        assert!((3e5..6e5).contains(&e.steps) && e.refusal(true).is_none(), "{e:?}");
+        let fast = crate::scene::load("tank-bottom-jet", &["jet.velocity=1e9".into()]).unwrap().scene;
+        let why = Estimate::of(&fast).refusal(false).expect("refused");
+        assert!(why.contains("steps") && why.contains("jet.velocity") && why.contains("--force"), "{why}");
+        let often = crate::scene::load("taylor-green", &["output.every=1e-9".into()]).unwrap().scene;
+        let why = Estimate::of(&often).refusal(true).expect("refused");
+        assert!(why.contains("output.every"), "{why}");
+    }
+}

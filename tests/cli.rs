@@ -39,6 +39,16 @@ fn bad_input_gets_one_line_and_exit_2() {
     assert_bad_input(&["bench", "--integrator", "euler"], &["--integrator", "rk4"]);
     assert_bad_input(&["bench", "--steps", "0"], &["--steps"]);
     assert_bad_input(&["bench", "--scenes", "nope"], &["--scenes", "nope"]);
+    // Runs that could never finish are refused before they start, naming the field.
+    assert_bad_input(
+        &["tank-bottom-jet", "--no-window", "--set", "jet.velocity=1e9"],
+        &["jet.velocity", "--force"],
+    );
+    assert_bad_input(&["tank-bottom-jet", "--no-window", "--set", "time.cfl=1e-12"], &["time.cfl", "steps"]);
+    assert_bad_input(
+        &["taylor-green", "--no-window", "--set", "output.every=1e-9"],
+        &["output.every", "steps"],
+    );
     assert_bad_input(&["bench", "--scenes", "taylor-green", "--seconds", "0"], &["--seconds"]);
     assert_bad_input(
         &["bench", "--scenes", "taylor-green", "--set", "time.integrator=euler"],
