@@ -1,7 +1,6 @@
 //! The jet's controls: velocity and nozzle sliders, and saving the session as a scene.
 
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
 
 use egui::Color32;
 
@@ -9,8 +8,10 @@ use super::{Action, Panel};
 use crate::app::{Command, Frame};
 
 impl Panel {
-    /// The jet velocity and nozzle position sliders (sent at most ten times a second while
-    /// dragged, and once more when let go), and Save scene.
+    /// The jet velocity and nozzle position sliders, and Save scene. A slider sends one change
+    /// when it is let go (or clicked, or a value typed), not one at every position a drag
+    /// passes: each change blends in over half a second of simulated time, and a nozzle moved
+    /// through many positions would open a slot at each.
     pub(super) fn jet_controls(
         &mut self,
         ui: &mut egui::Ui,
@@ -26,7 +27,6 @@ impl Panel {
             ui.label("this scene has no nozzle ([jet])");
             return;
         };
-        let due = self.sent_at.elapsed() >= Duration::from_millis(100);
         ui.spacing_mut().slider_width = 130.0;
         let r = ui.add(
             egui::Slider::new(v, 0.1 * jet.velocity..=3.0 * jet.velocity).text("U (m/s)").max_decimals(4),
@@ -36,15 +36,17 @@ impl Panel {
             r.rect.min,
             egui::vec2(ui.spacing().slider_width, r.rect.height()),
         ));
-        if (r.changed() && due) || r.drag_stopped() {
+        if committed(&r) && self.sent[0] != Some(*v) {
             actions.push(Action::Send(Command::SetJetVelocity(*v)));
-            self.sent_at = Instant::now();
+            self.sent[0] = Some(*v);
+            self.changes_sent += 1;
         }
         if let Some([lo, hi]) = self.scene.jet_position_range() {
             let r = ui.add(egui::Slider::new(p, lo..=hi).text("nozzle (m)"));
-            if (r.changed() && due) || r.drag_stopped() {
+            if committed(&r) && self.sent[1] != Some(*p) {
                 actions.push(Action::Send(Command::MoveNozzle(*p)));
-                self.sent_at = Instant::now();
+                self.sent[1] = Some(*p);
+                self.changes_sent += 1;
             }
         }
         if let Some(m) = frame.and_then(|f| f.message.as_ref()) {
@@ -74,4 +76,10 @@ impl Panel {
             });
         }
     }
+}
+
+/// Whether a slider's value is final this frame: let go after a drag, or changed without one
+/// (a click on the rail, a typed value, the keyboard).
+fn committed(r: &egui::Response) -> bool {
+    r.drag_stopped() || (r.changed() && !r.dragged())
 }

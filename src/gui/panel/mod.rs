@@ -62,7 +62,11 @@ pub(crate) struct Panel {
     velocity: Option<f64>,
     position: Option<f64>,
     slider_generation: u64,
-    sent_at: Instant,
+    /// The velocity and position last sent (or the solver's at a new generation), so that a
+    /// slider sends one change a drag.
+    sent: [Option<f64>; 2],
+    /// Set-point changes the sliders sent (the smoke test's `jet_changes`).
+    changes_sent: u64,
     /// The velocity slider's rectangle (points), for the smoke test's read-outs.
     velocity_rect: Option<egui::Rect>,
     pixels_per_point: f32,
@@ -105,7 +109,8 @@ impl Panel {
             velocity: None,
             position: None,
             slider_generation: u64::MAX,
-            sent_at: Instant::now(),
+            sent: [None, None],
+            changes_sent: 0,
             velocity_rect: None,
             pixels_per_point: 1.0,
             save_path: "jetsph-session.toml".into(),
@@ -147,6 +152,7 @@ impl Panel {
             self.slider_generation = f.generation;
             self.velocity = f.stats.jet_velocity;
             self.position = f.stats.jet_position;
+            self.sent = [f.stats.jet_velocity, f.stats.jet_position];
         }
     }
 

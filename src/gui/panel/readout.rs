@@ -33,7 +33,7 @@ impl Panel {
         });
         let line = format!(
             "t={:.5} steps={} fps={:.1} particles={} fluid={} field={} status={} jet_velocity={:.4} \
-             jet_position={:.4} ui_ms={:.1} acquire_ms={:.1} draw_ms={:.1} present_ms={:.1}{slider}\n",
+             jet_position={:.4} jet_changes={} ui_ms={:.1} acquire_ms={:.1} draw_ms={:.1} present_ms={:.1}{slider}\n",
             f.stats.t,
             f.stats.steps,
             self.fps,
@@ -43,6 +43,7 @@ impl Panel {
             status,
             f.stats.jet_velocity.unwrap_or(0.0),
             f.stats.jet_position.unwrap_or(0.0),
+            self.changes_sent,
             self.timings[0],
             self.timings[1],
             self.timings[2],
