@@ -5,6 +5,8 @@
 use crate::diagnostics::SeriesRow;
 use crate::diagnostics::jet::{self, JetRow};
 use crate::scene::Scene;
+use crate::sph::integrator::step_limits;
+use crate::sph::model::Viscosity;
 use crate::sph::{Instability, Snapshot, Solver};
 
 /// The output interval: the scene's, or t_end / 20.
@@ -106,9 +108,9 @@ pub const MAX_STEPS: f64 = 1e8;
 pub const MAX_OUTPUT_BYTES: f64 = 1e10;
 
 /// What a run of a scene will cost, estimated before it starts from the step that the scene
-/// implies: dt = min(cfl h / c0, k h^2 / nu, 0.25 sqrt(h / g), the output interval) with the
-/// sound speed of the fastest jet the scene sets ([`crate::sph::integrator::time_step`] with the velocity and
-/// acceleration terms left out, so the steps are a lower bound), and the snapshots' size.
+/// implies: the solver's limits ([`step_limits`]) at the sound speed of the fastest jet the
+/// scene sets, with the flow's speed left out and g for the acceleration, and the output
+/// interval (each step ends at or before an output time); and the snapshots' size.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimate {
     pub dt: f64,
@@ -129,14 +131,9 @@ impl Estimate {
             .map(|j| j.schedule.iter().filter_map(|c| c.velocity).fold(j.velocity, f64::max));
         let c0 = scene.sound_speed(jet_fastest);
         let cfl = scene.time.cfl.unwrap_or_else(|| scene.time.integrator.default_cfl());
-        let (nu, k) = match scene.fluid.nu {
-            Some(nu) => (nu, 0.125),
-            None => (scene.fluid.alpha * h * c0 / 8.0, 0.1),
-        };
-        let acoustic = cfl * h / c0;
-        let viscous = if nu > 0.0 { k * h * h / nu } else { f64::INFINITY };
-        let g = scene.g();
-        let force = if g > 0.0 { 0.25 * (h / g).sqrt() } else { f64::INFINITY };
+        let visc = Viscosity::of(scene.fluid.nu, scene.fluid.alpha, h, c0);
+        let (nu, k) = (visc.nu(), visc.dt_factor());
+        let [acoustic, viscous, force] = step_limits(cfl, k, h, c0, nu, 0.0, scene.g());
         // Every step ends at or before the next output time.
         let every = output_interval(scene);
         let dt = acoustic.min(viscous).min(force).min(every);

@@ -14,10 +14,17 @@ pub type State = [f64; 5];
 ///
 /// k_visc depends on the viscous operator: see [`super::model::Viscosity::dt_factor`].
 pub fn time_step(cfl: f64, k_visc: f64, h: f64, c0: f64, nu: f64, v_max: f64, a_max: f64) -> f64 {
+    let [acoustic, viscous, force] = step_limits(cfl, k_visc, h, c0, nu, v_max, a_max);
+    acoustic.min(viscous).min(force)
+}
+
+/// The three limits of [`time_step`] apart: [acoustic, viscous, body force] (infinite where
+/// nu or max|a| is zero).
+pub fn step_limits(cfl: f64, k_visc: f64, h: f64, c0: f64, nu: f64, v_max: f64, a_max: f64) -> [f64; 3] {
     let acoustic = cfl * h / (c0 + v_max);
     let viscous = if nu > 0.0 { k_visc * h * h / nu } else { f64::INFINITY };
     let force = if a_max > 0.0 { 0.25 * (h / a_max).sqrt() } else { f64::INFINITY };
-    acoustic.min(viscous).min(force)
+    [acoustic, viscous, force]
 }
 
 /// Derivative of the state: (u, v, du/dt, dv/dt, drho/dt) from the state and its rates.

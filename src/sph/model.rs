@@ -27,6 +27,15 @@ pub enum Viscosity {
 }
 
 impl Viscosity {
+    /// A scene's viscous term: Morris' for a physical `nu`, else Monaghan's with coefficient
+    /// alpha h c0 (at smoothing length h and sound speed c0).
+    pub fn of(nu: Option<f64>, alpha: f64, h: f64, c0: f64) -> Self {
+        match nu {
+            Some(nu) => Viscosity::Laminar { nu },
+            None => Viscosity::Artificial { alpha_h_c0: alpha * h * c0 },
+        }
+    }
+
     /// The kinematic viscosity this term stands for (m^2/s).
     pub fn nu(&self) -> f64 {
         match *self {

@@ -161,10 +161,7 @@ impl ModelRule {
             _ => 1.0,
         };
         let h = self.h;
-        let viscosity = match self.nu {
-            Some(nu) => Viscosity::Laminar { nu },
-            None => Viscosity::Artificial { alpha_h_c0: self.alpha * h * c0 },
-        };
+        let viscosity = Viscosity::of(self.nu, self.alpha, h, c0);
         Model {
             kernel: self.kernel,
             rho0: self.rho0,

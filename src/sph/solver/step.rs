@@ -135,7 +135,6 @@ impl Solver {
         let mut int_time = t1.elapsed().as_secs_f64();
         self.pass1();
         let t1 = std::time::Instant::now();
-        self.rates.resize(self.parts.len(), [0.0; 3]);
         equations::momentum(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
         self.work.time_pass2 += t1.elapsed().as_secs_f64();
         self.balance_background();
@@ -153,19 +152,23 @@ impl Solver {
         let t1 = std::time::Instant::now();
         let rates = &self.rates;
         Self::update(&mut self.parts, rho0, c0, |i, s| integrator::verlet_density(s, rates[i][2], dt));
+        self.keep_verlet_rates();
+        int_time + t1.elapsed().as_secs_f64()
+    }
+
+    /// Keeps what the next Verlet step starts from: each particle's Drho (`parts.drho`) and the
+    /// largest |a| (for its step size).
+    fn keep_verlet_rates(&mut self) {
         let (p, r) = (&mut self.parts, &self.rates);
         p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
         self.a_max_last = self.maxima().1;
-        int_time + t1.elapsed().as_secs_f64()
     }
 
     /// Before Verlet's first step: one full evaluation gives Drho^0 and the largest |a|.
     /// Particles created later (buffers, nozzle lanes) start with Drho = 0.
     fn verlet_start(&mut self) {
         self.evaluate();
-        let (p, r) = (&mut self.parts, &self.rates);
-        p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
-        self.a_max_last = self.maxima().1;
+        self.keep_verlet_rates();
         self.verlet_ready = true;
     }
 
