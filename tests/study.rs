@@ -85,8 +85,8 @@ fn study_refuses_bad_input_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
     assert_refused(
-        &["study", "tank-bottom-jet", "--out", d],
-        &["tank-bottom-jet", "no error measure", "dam-break"],
+        &["study", "tank-top-jet", "--out", d],
+        &["tank-top-jet", "no error measure", "dam-break"],
     );
     assert_refused(
         &["study", "hydrostatic", "--vary", "time.integrator=euler", "--out", d],

@@ -91,15 +91,29 @@ pub const REFERENCES: &[Reference] = &[
     Reference {
         scene: "free-jet",
         measure: "near-field momentum-flux error, mean over 2-6 b of |J/J0 - 1|, t = 6-8 s",
-        extra: &["j_2b", "j_3b", "j_4b", "j_5b", "j_6b"],
+        extra: FREE_JET_FLUX.columns,
         fixed: FREE_JET_BOX,
         resize: dx_only,
         error: free_jet_last,
         sampled: Some(Sampled {
-            window: [6.0, 8.0],
+            window: FREE_JET_FLUX.window,
             intervals: 20,
             sample: free_jet_sample,
             error: free_jet_error,
+        }),
+    },
+    Reference {
+        scene: "tank-bottom-jet",
+        measure: "momentum-flux error of the bed jet, mean over 1-5 b of |J/J0 - 1|, t = 1.4-2.6 s",
+        extra: TANK_JET_FLUX.columns,
+        fixed: &[],
+        resize: dx_only,
+        error: tank_jet_last,
+        sampled: Some(Sampled {
+            window: TANK_JET_FLUX.window,
+            intervals: 40,
+            sample: tank_jet_sample,
+            error: tank_jet_error,
         }),
     },
     Reference {
@@ -122,10 +136,6 @@ pub const REFERENCES: &[Reference] = &[
 /// the scene's particles). Its head leaves the box by t = 4 s at U0 = 0.1 m/s.
 pub const FREE_JET_BOX: &[&str] =
     &["domain.x=[0.0,0.4]", "domain.y=[-0.12,0.12]", "fluid.blocks=[{x=[0.0,0.4],y=[-0.12,0.12]}]"];
-
-/// The free jet's stations (slot widths from the exit): past the kernel-wide exit region,
-/// before the box's far side.
-const FREE_JET_STATIONS: [f64; 5] = [2.0, 3.0, 4.0, 5.0, 6.0];
 
 /// The reference of the scene named `name`.
 pub fn reference(name: &str) -> Option<&'static Reference> {
@@ -206,46 +216,104 @@ pub fn channel_flow_mismatch(series: &[SeriesRow], window: f64) -> f64 {
     (q_in - q_out).abs() / q_in
 }
 
-/// J / J0 at the free jet's stations in one state: J the particle-summed momentum flux
+/// A jet scene's momentum-flux measure: J / J0 at stations along the axis (slot widths from
+/// the exit) averaged over a window, J the particle-summed momentum flux
 /// ([`crate::diagnostics::jet::momentum_flux_particles`], within 5 b of the axis), J0 the
-/// nozzle's (U0^2 b for a uniform exit). In a free jet J is conserved along the axis.
-fn free_jet_fluxes(scene: &Scene, snap: &Snapshot, exit: &JetExit) -> Result<Vec<f64>, String> {
-    let jet = scene.jet.as_ref().ok_or("free-jet: the measure needs a [jet]")?;
-    let (b, dx) = (exit.width, scene.resolution.dx);
-    let j0 = super::jet::nozzle_momentum_flux(jet.profile, jet.velocity, b);
-    FREE_JET_STATIONS
-        .iter()
-        .map(|&k| {
-            super::jet::momentum_flux_particles(snap, dx, exit.centre, exit.direction, k * b, 5.0 * b, 0.0)
+/// nozzle's (U0^2 b for a uniform exit). Where nothing takes momentum from the jet, J keeps J0.
+struct JetFlux {
+    scene: &'static str,
+    stations: &'static [f64],
+    columns: &'static [&'static str],
+    window: [f64; 2],
+}
+
+/// The free jet's near field: past the kernel-wide exit region, before its box's far side.
+const FREE_JET_FLUX: JetFlux = JetFlux {
+    scene: "free-jet",
+    stations: &[2.0, 3.0, 4.0, 5.0, 6.0],
+    columns: &["j_2b", "j_3b", "j_4b", "j_5b", "j_6b"],
+    window: [6.0, 8.0],
+};
+
+/// The bed jet's free part, 1-5 b of its 10 b rise, once the flow under the spreading surface
+/// hump has settled (averages over 1.4-2.0 s and 2.0-2.6 s agree within 0.06 J0 at each station).
+const TANK_JET_FLUX: JetFlux = JetFlux {
+    scene: "tank-bottom-jet",
+    stations: &[1.0, 2.0, 3.0, 4.0, 5.0],
+    columns: &["j_1b", "j_2b", "j_3b", "j_4b", "j_5b"],
+    window: [1.4, 2.6],
+};
+
+impl JetFlux {
+    /// J / J0 at the stations in one state.
+    fn fluxes(&self, scene: &Scene, snap: &Snapshot, exit: &JetExit) -> Result<Vec<f64>, String> {
+        let name = self.scene;
+        let jet = scene.jet.as_ref().ok_or_else(|| format!("{name}: the measure needs a [jet]"))?;
+        let (b, dx) = (exit.width, scene.resolution.dx);
+        let j0 = super::jet::nozzle_momentum_flux(jet.profile, jet.velocity, b);
+        self.stations
+            .iter()
+            .map(|&k| {
+                super::jet::momentum_flux_particles(
+                    snap,
+                    dx,
+                    exit.centre,
+                    exit.direction,
+                    k * b,
+                    5.0 * b,
+                    0.0,
+                )
                 .map(|j| j / j0)
-                .ok_or_else(|| format!("free-jet: no jet at {k} b at t = {:.3} s", snap.t))
-        })
-        .collect()
+                .ok_or_else(|| format!("{name}: no jet at {k} b at t = {:.3} s", snap.t))
+            })
+            .collect()
+    }
+
+    fn sample(&self, scene: &Scene, solver: &Solver) -> Result<Vec<f64>, String> {
+        let exit = solver.jet_exit().ok_or_else(|| format!("{}: the measure needs a nozzle", self.scene))?;
+        self.fluxes(scene, &solver.snapshot(), &exit)
+    }
+
+    /// The mean over the stations of |<J / J0> - 1|, <> the average over the samples.
+    fn error(&self, samples: &[Vec<f64>]) -> Result<Measured, String> {
+        if samples.is_empty() {
+            let [t0, t1] = self.window;
+            return Err(format!("{}: no samples in t = {t0}-{t1} s (t_end too short?)", self.scene));
+        }
+        let n = samples.len() as f64;
+        let mean: Vec<f64> =
+            (0..self.stations.len()).map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / n).collect();
+        let error = mean.iter().map(|j| (j - 1.0).abs()).sum::<f64>() / mean.len() as f64;
+        Ok(Measured { error, extra: self.columns.iter().copied().zip(mean).collect() })
+    }
+
+    /// The same measure on the last snapshot alone (a noisier estimate), for callers without
+    /// samples; the exit is the scene's nozzle as the solver places it.
+    fn last(&self, scene: &Scene, last: &Snapshot) -> Result<Measured, String> {
+        let exit = Solver::new(scene)
+            .jet_exit()
+            .ok_or_else(|| format!("{}: the measure needs a nozzle", self.scene))?;
+        self.error(&[self.fluxes(scene, last, &exit)?])
+    }
 }
 
 fn free_jet_sample(scene: &Scene, solver: &Solver) -> Result<Vec<f64>, String> {
-    let exit = solver.jet_exit().ok_or("free-jet: the measure needs a nozzle")?;
-    free_jet_fluxes(scene, &solver.snapshot(), &exit)
+    FREE_JET_FLUX.sample(scene, solver)
 }
-
-/// The mean over the stations of |<J / J0> - 1|, <> the average over the samples.
 fn free_jet_error(_: &Scene, samples: &[Vec<f64>]) -> Result<Measured, String> {
-    if samples.is_empty() {
-        return Err("free-jet: no samples in t = 6-8 s (t_end too short?)".into());
-    }
-    let n = samples.len() as f64;
-    let mean: Vec<f64> =
-        (0..FREE_JET_STATIONS.len()).map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / n).collect();
-    let error = mean.iter().map(|j| (j - 1.0).abs()).sum::<f64>() / mean.len() as f64;
-    let names = ["j_2b", "j_3b", "j_4b", "j_5b", "j_6b"];
-    Ok(Measured { error, extra: names.into_iter().zip(mean).collect() })
+    FREE_JET_FLUX.error(samples)
 }
-
-/// The same measure on the last snapshot alone (a noisier estimate), for callers without
-/// samples; the exit is the scene's nozzle as the solver places it.
 fn free_jet_last(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measured, String> {
-    let exit = Solver::new(scene).jet_exit().ok_or("free-jet: the measure needs a nozzle")?;
-    free_jet_error(scene, &[free_jet_fluxes(scene, last, &exit)?])
+    FREE_JET_FLUX.last(scene, last)
+}
+fn tank_jet_sample(scene: &Scene, solver: &Solver) -> Result<Vec<f64>, String> {
+    TANK_JET_FLUX.sample(scene, solver)
+}
+fn tank_jet_error(_: &Scene, samples: &[Vec<f64>]) -> Result<Measured, String> {
+    TANK_JET_FLUX.error(samples)
+}
+fn tank_jet_last(scene: &Scene, _: &[SeriesRow], last: &Snapshot) -> Result<Measured, String> {
+    TANK_JET_FLUX.last(scene, last)
 }
 
 /// The dam break's column width a and the time scale sqrt(2 g / a) of Martin & Moyce's T.

@@ -52,6 +52,14 @@ pub const BUILTIN_STUDIES: &[BuiltinStudy] = &[
         vary: &["resolution.h_over_dx=1.33,1.5"],
         t_end: Some(8.0),
     },
+    // 4 and 5 particles across the slot, both integrators at their default steps, to t = 2.6 s
+    // (the momentum flux averaged over 1.4-2.6 s).
+    BuiltinStudy {
+        scene: "tank-bottom-jet",
+        dx: &[0.005, 0.004],
+        vary: &["time.integrator=symplectic,verlet"],
+        t_end: Some(2.6),
+    },
     // a / 20, a / 40 (the default), a / 80, over the collapse to the far wall.
     BuiltinStudy { scene: "dam-break", dx: &[0.0125, 0.00625, 0.003125], vary: &[], t_end: None },
 ];

@@ -25,7 +25,7 @@ use table::Row;
 #[derive(Debug, Clone, clap::Args)]
 pub struct StudyArgs {
     /// A scene with an error measure (taylor-green, poiseuille, open-channel, hydrostatic,
-    /// free-jet, dam-break), built-in or a .toml path. Without --dx and --vary, its built-in sweep where it has one.
+    /// free-jet, tank-bottom-jet, dam-break), built-in or a .toml path. Without --dx and --vary, its built-in sweep where it has one.
     pub scene: String,
     /// Particle spacings to run (m), comma separated; default: the scene's own.
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
