@@ -29,7 +29,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1.33)]
     pub h_over_dx: f64,
     /// Time integrator (symplectic, verlet or rk4).
-    #[arg(long, default_value = "symplectic")]
+    #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Instead of the lattice: run these scenes (built-in names or files), each from t = 0 as
     /// a headless run does, outputs written to a temporary folder, e.g.
@@ -39,7 +39,7 @@ pub struct BenchArgs {
     /// Wall seconds each scene runs for (`--scenes`; it stops earlier at its t_end).
     #[arg(long, default_value_t = 20.0)]
     pub seconds: f64,
-    /// Scene field overrides for `--scenes`, as for a run (`--set time.integrator=verlet`).
+    /// Scene field overrides for `--scenes`, as for a run (`--set time.integrator=symplectic`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }

@@ -195,7 +195,8 @@ mod tests {
     use super::*;
 
     /// Every built-in scene runs unrefused, writing its snapshots, and so does the tank's
-    /// 50 s run (4.2e5 steps estimated, as the 50 s run took); a jet at 1e9 m/s is refused on
+    /// 50 s run (2.1e5 steps estimated at the Verlet scheme's step; the symplectic scheme's
+    /// run, at half that step, took the 4.2e5 its estimate said); a jet at 1e9 m/s is refused on
     /// its step count and a snapshot every nanosecond on its steps (each ends at an output).
     #[test]
     fn estimates_refuse_only_runs_that_cannot_finish() {
@@ -207,7 +208,7 @@ mod tests {
         }
         let long = crate::scene::load("tank-bottom-jet", &["time.t_end=50.0".into()]).unwrap().scene;
         let e = Estimate::of(&long);
-        assert!((3e5..6e5).contains(&e.steps) && e.refusal(true).is_none(), "{e:?}");
+        assert!((1.5e5..3e5).contains(&e.steps) && e.refusal(true).is_none(), "{e:?}");
         let fast = crate::scene::load("tank-bottom-jet", &["jet.velocity=1e9".into()]).unwrap().scene;
         let why = Estimate::of(&fast).refusal(false).expect("refused");
         assert!(why.contains("steps") && why.contains("jet.velocity") && why.contains("--force"), "{why}");

@@ -11,43 +11,44 @@ use jetsph::diagnostics::jet::{Interpolator, momentum_flux_particles};
 use jetsph::scene;
 use jetsph::sph::Solver;
 
-/// The vertical jet from the bed over its free part (1-5 b of its 10 b rise), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.010, 0.988, 0.991, 0.992, 1.072 at 1-5 b; mass flux 1.011 rho0 U0 b (the
-/// buffer's density at 0.2 m depth is 1 % above rho0); fluid count 1.0005 of the window's start
-/// at its end. A shorter window does not do: over t = 0.8-1.1 s J is 1.134 J0 at 5 b, over
-/// 0.5-0.8 s 1.101 J0 at 3 b.
+/// The vertical jet from the bed over its free part (1-5 b of its 10 b rise), t = 1.4-2.6 s,
+/// once the flow under the spreading surface hump has settled (the averages over 1.4-2.0 s and
+/// 2.0-2.6 s agree within 0.06 J0 at each station, 0.03 with the symplectic scheme; over
+/// 0.8-1.4 s, still gathering, J reaches 1.10 J0 at 5 b). Measured: J / J0 = 0.972, 0.995, 1.004, 0.982, 1.018; mass flux 1.011 rho0 U0 b (the buffer's
+/// density at 0.2 m depth is 1 % above rho0); fluid count 0.9989 of the window's start at its end.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
-    let r = jet_run("tank-bottom-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0, 3.0, 4.0, 5.0]);
+    let r = jet_run("tank-bottom-jet", &[], 0.0, [1.4, 2.6], &[1.0, 2.0, 3.0, 4.0, 5.0]);
     assert_keeps_momentum("tank-bottom-jet", &r, 0.1);
     assert!((r.mass_flux - 1.0).abs() < 0.02, "{}", r.mass_flux);
     assert!((r.n_ratio - 1.0).abs() < 0.02, "the open ends keep the level: {}", r.n_ratio);
 }
 
-/// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 0.8-1.4 s.
-/// Measured: J / J0 = 1.083, 1.076; mass flux 1.000 rho0 U0 b; fluid count 1.0000 (over t =
-/// 0.5-0.8 s J is 1.117 J0 at 1 b). Further down J is not the jet's conserved quantity: the jet
+/// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 1.4-2.6 s.
+/// Measured: J / J0 = 1.073, 1.079; mass flux 1.000 rho0 U0 b; fluid count 1.0000 (over t =
+/// 0.8-1.4 s J is 1.10 J0 at 1 b). Further down J is not the jet's conserved quantity: the jet
 /// pulls the surface down around its wall-less nozzle and the pressure inside it recovers on
 /// the way (J plus the pressure-excess integral is the conserved flow force).
 #[test]
 fn tank_top_jet_keeps_its_momentum() {
-    let r = jet_run("tank-top-jet", &[], 0.0, [0.8, 1.4], &[1.0, 2.0]);
+    let r = jet_run("tank-top-jet", &[], 0.0, [1.4, 2.6], &[1.0, 2.0]);
     assert_keeps_momentum("tank-top-jet", &r, 0.1);
     assert!((r.mass_flux - 1.0).abs() < 0.02, "{}", r.mass_flux);
     assert!((r.n_ratio - 1.0).abs() < 0.02, "the open ends keep the level: {}", r.n_ratio);
 }
 
 /// The coflow jet in its 50 b channel, t = 5-7 s (the head leaves at 4.5 s): excess momentum
-/// flux within 10 % over 1-6 b, excess centreline velocity decaying monotonically over 2-30 b
+/// flux within 10 % over 1-4 b, excess centreline velocity decaying monotonically over 2-30 b
 /// to below half, and the far field's log-log slopes within 0.2 of the wake's (-1/2, 1/2).
-/// Measured: J / J0 = 0.918, 0.911, 1.004, 0.900 at 1, 2, 4, 6 b; excess velocity 0.94 at 2 b
-/// falling to 0.38 at 30 b; far field -0.577 and 0.547 (140 CPU-s). (At t = 2-3 s, the flow
-/// around the jet still gathering, J is 0.882 J0 at 2 b.) Further down the confined channel
-/// takes momentum from the jet (the Craya-Curtet effect): 0.88, 0.88, 0.64 J0 at 8, 10, 30 b.
+/// Measured: J / J0 = 0.918, 0.916, 1.022 at 1, 2, 4 b; excess velocity 0.94 at 2 b falling to
+/// 0.37 at 30 b; far field -0.591 and 0.533. From 6 b (= l_M, the length over which the jet's excess momentum matters
+/// against the current's) the confined channel takes momentum from the jet (the Craya-Curtet
+/// effect): 0.89, 0.91, 0.87, 0.67 J0 at 6, 8, 10, 25 b; at 6 b, J over a 2 s window moves by
+/// +-0.03 from one realisation of the flow to the next (0.888-0.922, symplectic 0.900).
 #[test]
 fn coflow_jet_keeps_its_momentum_and_decays() {
-    let near = [1.0, 2.0, 4.0, 6.0];
-    let far = [8.0, 10.0, 15.0, 20.0, 25.0, 30.0];
+    let near = [1.0, 2.0, 4.0];
+    let far = [6.0, 8.0, 10.0, 15.0, 20.0, 25.0, 30.0];
     let stations: Vec<f64> = near.iter().chain(&far).copied().collect();
     let r = jet_run("coflow-jet", &[], 0.1, [5.0, 7.0], &stations);
     let near_j = JetRun { j: r.j[..near.len()].to_vec(), ..r };

@@ -108,11 +108,18 @@ fn parse_position(what: &str) -> (f64, f64) {
 ///   the largest density error, 1.0-1.1 % in the first two steps, jumps to 3.8 % at step 3
 ///   and hovers at 3-10 % until it passes the 10 % bound at step 16 (measured), where the run
 ///   stops: 0.03 s of simulated time, 13 steps after the error left its 1 % band.
+/// - The Verlet scheme (the default, at 0.5) at CFL 3: past 2 % at step 2, its error grows more
+///   slowly and passes the bound at step 35 (measured), t = 0.065 s.
 /// - A sound speed of 1 x sqrt(g H) (the rule asks for 10) breaks the bound at step 1.
 #[test]
 fn forced_instability_stops_within_a_few_steps_naming_what_failed() {
-    for (set, max_steps, max_after_onset) in [("time.cfl=3", 20, 15), ("physics.mach_factor=1", 1, 0)] {
-        let sc = load("hydrostatic", &[set]);
+    let cases: [(&[&str], u64, u64); 3] = [
+        (&["time.integrator=symplectic", "time.cfl=3"], 20, 15),
+        (&["time.cfl=3"], 40, 35),
+        (&["physics.mach_factor=1"], 1, 0),
+    ];
+    for (set, max_steps, max_after_onset) in cases {
+        let sc = load("hydrostatic", set);
         let mut solver = Solver::new(&sc);
         let mut onset = None;
         let err = loop {
@@ -122,21 +129,23 @@ fn forced_instability_stops_within_a_few_steps_naming_what_failed() {
                     if e > 0.02 && onset.is_none() {
                         onset = Some(solver.steps());
                     }
-                    assert!(solver.steps() < 200, "{set}: did not go unstable");
+                    assert!(solver.steps() < 200, "{set:?}: did not go unstable");
                 }
                 Err(e) => break e,
             }
         };
         let onset = onset.unwrap_or(err.step);
-        eprintln!("{set}: density error past 2 % at step {onset}, stopped at step {}: {err}", err.step);
-        assert!(err.step <= max_steps, "{set}: stopped at step {}", err.step);
-        assert!(err.step - onset <= max_after_onset, "{set}: {} steps after the onset", err.step - onset);
+        eprintln!("{set:?}: density error past 2 % at step {onset}, stopped at step {}: {err}", err.step);
+        assert!(err.step <= max_steps, "{set:?}: stopped at step {}", err.step);
+        assert!(err.step - onset <= max_after_onset, "{set:?}: {} steps after the onset", err.step - onset);
         assert!(err.what.contains("density") && err.what.contains("from rho0"), "{err}");
         assert!(err.what.contains("fluid particle") && err.what.contains(") m"), "{err}");
         let snap = solver.snapshot();
         assert!(snap.rho.iter().chain(&snap.u).chain(&snap.x).all(|v| v.is_finite()), "caught before NaN");
 
-        let out = common::jetsph(&["hydrostatic", "--no-window", "-q", "--threads", "1", "--set", set]);
+        let mut args = vec!["hydrostatic", "--no-window", "-q", "--threads", "1"];
+        set.iter().for_each(|s| args.extend(["--set", s]));
+        let out = common::jetsph(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{stderr}");
         assert!(stderr.contains(&format!("error: {err}")), "the CLI names the same failure: {stderr}");

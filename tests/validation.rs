@@ -40,8 +40,8 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
 /// those measured (1.56 and 0.92).
 const POIS_ORDER: [std::ops::Range<f64>; 2] = [1.2..1.9, 0.6..1.3];
 /// Taylor-Green's observed order's bounds at h/dx = 1.33, 25 -> 50 particles: about 0.3 each
-/// side of that measured (0.64).
-const TG_ORDER: std::ops::Range<f64> = 0.35..0.95;
+/// side of that measured (1.42; the symplectic scheme's is 0.64).
+const TG_ORDER: std::ops::Range<f64> = 1.1..1.75;
 
 fn poiseuille_error(dx: Option<f64>) -> f64 {
     // The periodic length follows dx (the study's resize rule: 20 dx).
@@ -103,28 +103,28 @@ fn taylor_green_decay_rate_within_one_percent() {
     assert!(e < 0.01, "rate error {e}");
 }
 
-/// The Verlet scheme at its default CFL 0.5 (twice the symplectic scheme's step) on the same
-/// vortex: decay-rate error 0.76 % (symplectic 0.71 %), bound 1 %; and on the still tank,
-/// where its acoustic modes are undamped by the scheme itself: pressure RMS error 0.44 % of
-/// rho0 g H, largest speed 0.35 % of sqrt(g H) (symplectic 0.44 %, 0.37 %), bounds 1 %.
+/// The symplectic scheme (`time.integrator = "symplectic"`: two evaluations a step; the vortex
+/// at its scene's CFL 0.5, the tank at the scheme's 0.25, half the Verlet default) on the same vortex: decay-rate error 0.71 % (Verlet
+/// 0.76 %), bound 1 %; and on the still tank: pressure RMS error 0.44 % of rho0 g H, largest
+/// speed 0.37 % of sqrt(g H) (Verlet 0.44 %, 0.35 %), bounds 1 %.
 #[test]
-fn verlet_keeps_taylor_green_and_the_still_tank() {
-    let e = taylor_green_rate_error(&["time.integrator=verlet"]);
-    eprintln!("taylor-green, verlet: decay rate error {e:.4}");
+fn symplectic_keeps_taylor_green_and_the_still_tank() {
+    let e = taylor_green_rate_error(&["time.integrator=symplectic"]);
+    eprintln!("taylor-green, symplectic: decay rate error {e:.4}");
     assert!(e < 0.01, "rate error {e}");
-    let (sc, rep) = run("hydrostatic", &["time.integrator=verlet"]);
+    let (sc, rep) = run("hydrostatic", &["time.integrator=symplectic"]);
     let m = measure(&sc, &rep);
     let (p_err, v_err) = (m.error, m.extra[0].1);
     eprintln!(
-        "hydrostatic, verlet: pressure RMS error {p_err:.4} of rho0 g H, max speed {v_err:.4} of sqrt(gH)"
+        "hydrostatic, symplectic: pressure RMS error {p_err:.4} of rho0 g H, max speed {v_err:.4} of sqrt(gH)"
     );
     assert!(p_err < 0.01 && v_err < 0.01, "pressure error {p_err}, speed {v_err}");
     assert!(rep.summary.mass_balance_error.abs() < 1e-9 * rep.summary.mass_initial);
 }
 
 /// At h/dx = 1.33 the particles' disorder adds dissipation that falls with dx: decay-rate
-/// errors at 25 x 25 and 50 x 50 particles 1.89 % -> 1.22 %, order 0.64 (2 s), within
-/// `TG_ORDER`.
+/// errors at 25 x 25 and 50 x 50 particles 2.33 % -> 0.87 %, order 1.42 (2 s), within
+/// `TG_ORDER` (symplectic: 1.89 % -> 1.22 %, order 0.64).
 /// (At the scene's h/dx = 1.5 both sit at the 0.4-0.7 % floor.)
 #[test]
 fn taylor_green_converges() {

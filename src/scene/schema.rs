@@ -353,11 +353,12 @@ pub struct Time {
 #[serde(rename_all = "kebab-case")]
 pub enum Integrator {
     /// Two-stage symplectic predictor-corrector (2 right-hand sides a step).
-    #[default]
     Symplectic,
     /// Classical 4-stage Runge-Kutta (4 right-hand sides a step, larger stable step).
     Rk4,
-    /// Stormer-Verlet with the density as a position-like variable (kick-drift-kick).
+    /// Stormer-Verlet with the density as a position-like variable (drift-kick-drift: one
+    /// momentum and one continuity sum a step, at twice the symplectic scheme's step).
+    #[default]
     Verlet,
 }
 
