@@ -84,8 +84,7 @@ pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
 /// (the density gradient renormalised where the scheme needs it, zero otherwise; lambda_min
 /// tells free-surface particles from interior ones; e the [`volume_error`]); wall -> [p, rho,
 /// u, v] extrapolated from the fluid.
-#[inline(always)]
-fn gradients_and_walls_impl(
+pub fn gradients_and_walls(
     m: &Model,
     parts: &Particles,
     vol: &[f64],
@@ -257,8 +256,7 @@ fn rates_impl<const MOM: bool, const CONT: bool>(
 /// out of reach of inflow and outflow buffers, whose lattice the zones impose; walls count as
 /// neighbours, so no particle is shifted into a wall. CFL Ma from the step itself makes the
 /// displacement a velocity times dt, the same whatever the step size.
-#[inline(always)]
-fn shifting_impl(
+pub fn shifting(
     m: &Model,
     parts: &Particles,
     vol: &[f64],
@@ -304,54 +302,41 @@ fn shifting_impl(
     });
 }
 
-/// Defines `pub fn $name` running `$imp` compiled for AVX2 + FMA where the processor has them
-/// (detected at run time), else for the baseline x86-64. Results are identical either way: no
-/// floating-point contraction is enabled.
-macro_rules! simd_dispatch {
-    ($(#[$doc:meta])* $name:ident, $avx2:ident, $imp:path, ($($arg:ident: $ty:ty),*)) => {
-        $(#[$doc])*
-        pub fn $name($($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-                // SAFETY: the target features were detected at run time.
-                return unsafe { $avx2($($arg),*) };
-            }
-            $imp($($arg),*)
-        }
-
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2,fma")]
-        fn $avx2($($arg: $ty),*) {
-            $imp($($arg),*)
-        }
-    };
+/// Pass 2, momentum only: `rates[a][0..2]` (see [`rates_impl`]).
+pub fn momentum(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<true, false>(m, parts, vol, grid, aux, rates)
 }
 
-simd_dispatch!(
-    /// Pass 1 (see `gradients_and_walls_impl`).
-    gradients_and_walls, gradients_and_walls_avx2, gradients_and_walls_impl,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &mut Vec<[f64; 4]>)
-);
-simd_dispatch!(
-    /// Pass 2, momentum only: `rates[a][0..2]` (see `rates_impl`).
-    momentum, momentum_avx2, rates_impl::<true, false>,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
-);
-simd_dispatch!(
-    /// Pass 2, continuity only: `rates[a][2]` (see `rates_impl`).
-    continuity, continuity_avx2, rates_impl::<false, true>,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
-);
-simd_dispatch!(
-    /// Pass 2 (see `rates_impl`).
-    rates, rates_avx2, rates_impl::<true, true>,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, aux: &[[f64; 4]], rates: &mut Vec<[f64; 3]>)
-);
-simd_dispatch!(
-    /// Particle shifting (see `shifting_impl`).
-    shifting, shifting_avx2, shifting_impl,
-    (m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, dx: f64, k_cfl_ma: f64, out: &mut Vec<[f64; 2]>)
-);
+/// Pass 2, continuity only: `rates[a][2]` (see [`rates_impl`]).
+pub fn continuity(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<false, true>(m, parts, vol, grid, aux, rates)
+}
+
+/// Pass 2 (see [`rates_impl`]).
+pub fn rates(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    aux: &[[f64; 4]],
+    rates: &mut Vec<[f64; 3]>,
+) {
+    rates_impl::<true, true>(m, parts, vol, grid, aux, rates)
+}
 
 #[cfg(test)]
 mod tests {
