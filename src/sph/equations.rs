@@ -80,6 +80,123 @@ pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
     if lambda_min >= FULL_SUPPORT_EIGENVALUE { e } else { e.max(0.0) }
 }
 
+/// Pass 1's sums for a fluid particle a: the Shepard sum V_a W(0) + sum_b V_b W_ab, the
+/// renormalisation matrix M = sum_b r_ba (x) grad_a W V_b and s = sum_b (rho_b - rho_a)
+/// grad_a W V_b.
+struct GradientSums {
+    shepard: f64,
+    mm: [f64; 3],
+    s: [f64; 2],
+}
+
+impl GradientSums {
+    #[inline(always)]
+    fn new(m: &Model, vol_a: f64) -> Self {
+        GradientSums { shepard: m.kernel.w(0.0) * vol_a, mm: [0.0; 3], s: [0.0; 2] }
+    }
+
+    /// One neighbour: W_ab, F_ab V_b, V_b, rho_b - rho_a and r_ab.
+    #[inline(always)]
+    fn add(&mut self, w: f64, fvol: f64, vol_b: f64, drho: f64, rx: f64, ry: f64) {
+        self.shepard += w * vol_b;
+        // r_ba (x) r_ab F V_b = -r_ab (x) r_ab F V_b
+        self.mm[0] -= rx * rx * fvol;
+        self.mm[1] -= rx * ry * fvol;
+        self.mm[2] -= ry * ry * fvol;
+        let d = drho * fvol;
+        self.s[0] += d * rx;
+        self.s[1] += d * ry;
+    }
+
+    /// [d rho/dx, d rho/dy, lambda_min(M), e] (see [`gradients_and_walls`]).
+    #[inline(always)]
+    fn finish(&self, m: &Model) -> [f64; 4] {
+        let g =
+            if m.diffusion == DensityDiffusion::Antuono { renormalise(self.mm, self.s) } else { [0.0; 2] };
+        let lambda = min_eigenvalue(self.mm);
+        [g[0], g[1], lambda, volume_error(self.shepard / m.lattice_shepard, lambda)]
+    }
+}
+
+/// Neighbour b as the momentum sum sees it: position, velocity (a wall's ghost velocity),
+/// density, pressure with the background, whether it is fluid-like and whether a wall is
+/// no-slip.
+#[derive(Clone, Copy)]
+struct Neighbour {
+    x: f64,
+    y: f64,
+    u: f64,
+    v: f64,
+    rho: f64,
+    p: f64,
+    fluid: bool,
+    no_slip: bool,
+}
+
+/// P_ab of the momentum sum: [`pressure_pair`] between fluid particles (the tensile switch
+/// `switch_b`); against a wall, which pushes but never pulls (a fluid particle in tension
+/// would be drawn through it), at least the impact pressure rho0 c0 u_n of a particle moving
+/// into it (u_n its speed towards the wall: the Riemann pressure against its mirror state), a
+/// floor for where the fluid's suction leaves the extrapolated wall pressure nil (only a floor:
+/// added, it damps all normal motion).
+#[inline(always)]
+fn pressure_term(m: &Model, pa: f64, ua: f64, va: f64, b: &Neighbour, switch_b: bool) -> f64 {
+    if b.fluid {
+        pressure_pair(pa, b.p, switch_b)
+    } else {
+        let (mx, my) = walls::mirror(m.walls, b.x, b.y);
+        let (nx, ny) = (mx - b.x, my - b.y);
+        let n2 = nx * nx + ny * ny;
+        let towards = if n2 > 0.0 { -(ua * nx + va * ny) / n2.sqrt() } else { 0.0 };
+        (pa.max(0.0) + b.p).max(m.rho0 * m.c0 * towards)
+    }
+}
+
+/// Adds pi_ab grad_a W V_b of the viscous term to `fv` (fluid neighbours and no-slip walls).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_viscous(
+    m: &Model,
+    eta2: f64,
+    ua: f64,
+    va: f64,
+    rho_a: f64,
+    b: &Neighbour,
+    rx: f64,
+    ry: f64,
+    r2: f64,
+    fvol: f64,
+    fv: &mut [f64; 2],
+) {
+    if b.fluid || b.no_slip {
+        match m.viscosity {
+            Viscosity::Artificial { .. } => {
+                // pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2)
+                let pi = -((b.u - ua) * rx + (b.v - va) * ry) / (r2 + eta2);
+                fv[0] += pi * rx * fvol;
+                fv[1] += pi * ry * fvol;
+            }
+            Viscosity::Laminar { .. } => {
+                // (rho_a + rho_b) (r_ab . grad_a W) / r^2 v_ab V_b = (rho_a + rho_b) F v_ab V_b
+                let c = (rho_a + b.rho) * fvol;
+                fv[0] += c * (ua - b.u);
+                fv[1] += c * (va - b.v);
+            }
+        }
+    }
+}
+
+/// Du/Dt from the momentum sums: -fp / rho_a + visc fv + g.
+#[inline(always)]
+fn acceleration(m: &Model, rho_a: f64, fp: [f64; 2], fv: [f64; 2]) -> [f64; 2] {
+    let inv_rho = 1.0 / rho_a;
+    let visc = match m.viscosity {
+        Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 * m.rho0 * inv_rho,
+        Viscosity::Laminar { nu } => nu * inv_rho,
+    };
+    [-fp[0] * inv_rho + visc * fv[0] + m.gravity[0], -fp[1] * inv_rho + visc * fv[1] + m.gravity[1]]
+}
+
 /// Pass 1: fills `aux` for every particle: fluid -> [d rho/dx, d rho/dy, lambda_min(M), e]
 /// (the density gradient renormalised where the scheme needs it, zero otherwise; lambda_min
 /// tells free-surface particles from interior ones; e the [`volume_error`]); wall -> [p, rho,
@@ -99,29 +216,108 @@ pub fn gradients_and_walls(
         *out = match parts.kind[a] {
             Kind::Wall => walls::extrapolate(m, parts, vol, grid, a),
             _ => {
-                let rho_a = parts.rho[a];
-                let mut mm = [0.0; 3];
-                let mut s = [0.0; 2];
-                let mut shepard = m.kernel.w(0.0) * vol[a];
+                let mut g = GradientSums::new(m, vol[a]);
                 // Walls count: their extrapolated densities continue the fluid's hydrostatic
                 // gradient, so the renormalised gradient stays exact next to a wall.
                 grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
                     let (w, f) = m.kernel.w_and_grad(r2.sqrt());
-                    shepard += w * vol[b];
-                    let f = f * vol[b];
-                    // r_ba (x) r_ab F V_b = -r_ab (x) r_ab F V_b
-                    mm[0] -= rx * rx * f;
-                    mm[1] -= rx * ry * f;
-                    mm[2] -= ry * ry * f;
-                    let d = (parts.rho[b] - rho_a) * f;
-                    s[0] += d * rx;
-                    s[1] += d * ry;
+                    g.add(w, f * vol[b], vol[b], parts.rho[b] - parts.rho[a], rx, ry);
                 });
-                let g = if m.diffusion == DensityDiffusion::Antuono { renormalise(mm, s) } else { [0.0; 2] };
-                let lambda = min_eigenvalue(mm);
-                [g[0], g[1], lambda, volume_error(shepard / m.lattice_shepard, lambda)]
+                g.finish(m)
             }
         };
+    });
+}
+
+/// The walls' extrapolated [p, rho, u, v] ([`walls::extrapolate`]) into `out` (other
+/// particles' entries are zero): the wall half of pass 1, for [`gradients_and_momentum`].
+pub fn walls_extrapolated(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    out: &mut Vec<[f64; 4]>,
+) {
+    out.resize(parts.len(), [0.0; 4]);
+    out.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, o)| {
+        *o = if parts.kind[a] == Kind::Wall { walls::extrapolate(m, parts, vol, grid, a) } else { [0.0; 4] };
+    });
+}
+
+/// Pass 1 of the fluid and the buffers (`aux`, as [`gradients_and_walls`]) and the momentum sum
+/// of the fluid (`rates[a][0..2]`, zero for other particles, as [`momentum`]) in one neighbour
+/// pass, for the Verlet step, whose momentum sum is taken at pass 1's state. `walls` holds the
+/// walls' extrapolated state ([`walls_extrapolated`]), which the momentum sum uses, while
+/// `parts` still holds their previous one, which the density gradient uses, as when the passes
+/// run apart; each sum is theirs to the bit. The tensile switch, which needs lambda_min of
+/// pass 1, is summed both ways and chosen at the end. Wall entries of `aux` are left as found.
+pub fn gradients_and_momentum(
+    m: &Model,
+    parts: &Particles,
+    vol: &[f64],
+    grid: &CellGrid,
+    walls: &[[f64; 4]],
+    aux: &mut Vec<[f64; 4]>,
+    rates: &mut Vec<[f64; 3]>,
+) {
+    let n = parts.len();
+    aux.resize(n, [0.0; 4]);
+    rates.resize(n, [0.0; 3]);
+    let support = m.kernel.support();
+    let eta2 = m.eta2();
+    let pbg = m.p_background;
+    let (x, y) = (&parts.x[..], &parts.y[..]);
+    aux.par_iter_mut().zip(rates.par_iter_mut()).enumerate().with_min_len(512).for_each(|(a, (g_out, r))| {
+        let kind_a = parts.kind[a];
+        if kind_a == Kind::Wall {
+            *r = [0.0; 3];
+            return;
+        }
+        let fluid_a = kind_a == Kind::Fluid;
+        let (ua, va, rho_a, pa) = (parts.u[a], parts.v[a], parts.rho[a], parts.p[a] + pbg);
+        let mut g = GradientSums::new(m, vol[a]);
+        let (mut fp, mut fp_switched, mut fv) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+            let (w, f) = m.kernel.w_and_grad(r2.sqrt());
+            let fvol = f * vol[b];
+            g.add(w, fvol, vol[b], parts.rho[b] - rho_a, rx, ry);
+            if !fluid_a {
+                return;
+            }
+            let kb = parts.kind[b];
+            let fluid = is_fluid_like(kb);
+            let [pb, rho_b, ub, vb] =
+                if fluid { [parts.p[b], parts.rho[b], parts.u[b], parts.v[b]] } else { walls[b] };
+            let nb = Neighbour {
+                x: x[b],
+                y: y[b],
+                u: ub,
+                v: vb,
+                rho: rho_b,
+                p: pb + pbg,
+                fluid,
+                no_slip: parts.no_slip[b],
+            };
+            let pab = pressure_term(m, pa, ua, va, &nb, false);
+            fp[0] += pab * rx * fvol;
+            fp[1] += pab * ry * fvol;
+            if m.tensile_switch {
+                // As in `rates_impl`: the switch of an interior particle, outflow pairs aside.
+                let switched = kb != Kind::Outflow || m.tensile_at_outflow;
+                let pab = if switched { pressure_term(m, pa, ua, va, &nb, true) } else { pab };
+                fp_switched[0] += pab * rx * fvol;
+                fp_switched[1] += pab * ry * fvol;
+            }
+            add_viscous(m, eta2, ua, va, rho_a, &nb, rx, ry, r2, fvol, &mut fv);
+        });
+        *g_out = g.finish(m);
+        if fluid_a {
+            let tensile = m.tensile_switch && g_out[2] >= INTERIOR_EIGENVALUE;
+            let [du, dv] = acceleration(m, rho_a, if tensile { fp_switched } else { fp }, fv);
+            (r[0], r[1]) = (du, dv);
+        } else {
+            *r = [0.0; 3];
+        }
     });
 }
 
@@ -189,54 +385,28 @@ fn rates_impl<const MOM: bool, const CONT: bool>(
             if !MOM {
                 return;
             }
-            // A wall pushes but never pulls (a fluid particle in tension would be drawn
-            // through it), and pushes at least with the impact pressure rho0 c0 u_n of a
-            // particle moving into it (u_n its speed towards the wall: the Riemann pressure
-            // against its mirror state), a floor for where the fluid's suction leaves the
-            // extrapolated wall pressure nil (only a floor: added, it damps all normal motion).
-            let pb = parts.p[b] + pbg;
             // The tensile switch is left out of pairs with outflow particles in a tank (pressure
             // strips under a free surface, `tensile_at_outflow` false): the strips' particles
             // are moved by their lanes, and p_b - p_a against them stretched fluid in tension
             // further. Elsewhere it stays: without it an outlet draws fluid in tension in.
             let switch_b = tensile && (kb != Kind::Outflow || m.tensile_at_outflow);
-            let pab = if fluid_b {
-                pressure_pair(pa, pb, switch_b)
-            } else {
-                let (mx, my) = walls::mirror(m.walls, x[b], y[b]);
-                let (nx, ny) = (mx - x[b], my - y[b]);
-                let n2 = nx * nx + ny * ny;
-                let towards = if n2 > 0.0 { -(ua * nx + va * ny) / n2.sqrt() } else { 0.0 };
-                (pa.max(0.0) + pb).max(m.rho0 * m.c0 * towards)
+            let nb = Neighbour {
+                x: x[b],
+                y: y[b],
+                u: ub,
+                v: vb,
+                rho: parts.rho[b],
+                p: parts.p[b] + pbg,
+                fluid: fluid_b,
+                no_slip: parts.no_slip[b],
             };
+            let pab = pressure_term(m, pa, ua, va, &nb, switch_b);
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
-            if fluid_b || parts.no_slip[b] {
-                // A wall's u, v is its ghost velocity.
-                match m.viscosity {
-                    Viscosity::Artificial { .. } => {
-                        // pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2)
-                        let pi = -((ub - ua) * rx + (vb - va) * ry) / (r2 + eta2);
-                        fv[0] += pi * rx * fvol;
-                        fv[1] += pi * ry * fvol;
-                    }
-                    Viscosity::Laminar { .. } => {
-                        // (rho_a + rho_b) (r_ab . grad_a W) / r^2 v_ab V_b = (rho_a + rho_b) F v_ab V_b
-                        let c = (rho_a + parts.rho[b]) * fvol;
-                        fv[0] += c * (ua - ub);
-                        fv[1] += c * (va - vb);
-                    }
-                }
-            }
+            add_viscous(m, eta2, ua, va, rho_a, &nb, rx, ry, r2, fvol, &mut fv);
         });
-        let inv_rho = 1.0 / rho_a;
-        let visc = match m.viscosity {
-            Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 * m.rho0 * inv_rho,
-            Viscosity::Laminar { nu } => nu * inv_rho,
-        };
         if MOM {
-            out[0] = -fp[0] * inv_rho + visc * fv[0] + m.gravity[0];
-            out[1] = -fp[1] * inv_rho + visc * fv[1] + m.gravity[1];
+            [out[0], out[1]] = acceleration(m, rho_a, fp, fv);
         }
         if CONT {
             out[2] = -rho_a * div

@@ -65,6 +65,7 @@ impl Solver {
             wall_contacts: 0,
             work: Work::default(),
             aux: Vec::new(),
+            wall_state: Vec::new(),
             vol: Vec::new(),
             rates: Vec::new(),
             s0: Vec::new(),

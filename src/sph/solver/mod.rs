@@ -122,6 +122,8 @@ pub struct Solver {
     work: Work,
     // Scratch, reused every step.
     aux: Vec<[f64; 4]>,
+    /// Verlet: the walls' extrapolated [p, rho, u, v] of the step.
+    wall_state: Vec<[f64; 4]>,
     vol: Vec<f64>,
     rates: Vec<[f64; 3]>,
     s0: Vec<State>,

@@ -84,6 +84,18 @@ impl Solver {
         self.work.time_pass1 += t1.elapsed().as_secs_f64();
     }
 
+    /// The walls' extrapolated state (`wall_state`) into their particles and `aux`, as
+    /// [`Self::pass1`] leaves them.
+    fn take_wall_state(&mut self) {
+        let p = &mut self.parts;
+        for (i, w) in self.wall_state.iter().enumerate() {
+            if p.kind[i] == Kind::Wall {
+                self.aux[i] = *w;
+                [p.p[i], p.rho[i], p.u[i], p.v[i]] = *w;
+            }
+        }
+    }
+
     /// Removes the background pressure's mean pull beside pressure strips from the momentum
     /// rates ([`open_boundary::balance_background`]).
     fn balance_background(&mut self) {
@@ -133,9 +145,16 @@ impl Solver {
         Self::update(&mut self.parts, rho0, c0, |i, s| integrator::verlet_drift(s, drho[i], dt));
         self.parts.drho = drho;
         let mut int_time = t1.elapsed().as_secs_f64();
-        self.pass1();
+        // Pass 1 and the momentum sum at the half state, in one neighbour pass after the walls'.
         let t1 = std::time::Instant::now();
-        equations::momentum(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
+        let (m, p) = (&self.model, &self.parts);
+        equations::volumes(m, p, &mut self.vol);
+        equations::walls_extrapolated(m, p, &self.vol, &self.grid, &mut self.wall_state);
+        self.work.time_pass1 += t1.elapsed().as_secs_f64();
+        let t1 = std::time::Instant::now();
+        let (w, aux) = (&self.wall_state, &mut self.aux);
+        equations::gradients_and_momentum(m, p, &self.vol, &self.grid, w, aux, &mut self.rates);
+        self.take_wall_state();
         self.work.time_pass2 += t1.elapsed().as_secs_f64();
         self.balance_background();
         let t1 = std::time::Instant::now();
