@@ -4,12 +4,14 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::Result;
 
 use crate::diagnostics::SeriesRow;
-use crate::output::{OutputDir, Summary};
+use crate::output::{self, OutputDir, Summary};
 use crate::run::Run;
 use crate::scene::Scene;
 use crate::sph::{Instability, Snapshot, Solver};
@@ -19,8 +21,12 @@ use crate::sph::{Instability, Snapshot, Solver};
 pub struct RunOptions {
     /// Where to write outputs; none: nothing written.
     pub out: Option<PathBuf>,
+    /// Replace another run's outputs in `out` (else such a folder is refused).
+    pub overwrite: bool,
     /// Show progress on stderr.
     pub progress: bool,
+    /// Set (by Ctrl+C or SIGTERM): the run stops after its current step, status `interrupted`.
+    pub interrupt: Option<Arc<AtomicBool>>,
 }
 
 /// What a run produced.
@@ -49,9 +55,25 @@ pub fn run_observed(
     observe: &mut dyn FnMut(&Solver) -> Result<()>,
 ) -> Result<RunReport> {
     let mut out = match &opts.out {
-        Some(dir) => Some(OutputDir::create(dir, scene.output.snapshots)?),
+        Some(dir) => {
+            output::claim(dir, opts.overwrite)?;
+            Some(OutputDir::create(dir, scene.output.snapshots)?)
+        }
         None => None,
     };
+    let interrupted = || opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
+    if opts.progress {
+        let e = crate::run::Estimate::of(scene);
+        let size = if out.is_some() {
+            format!(", {:.2e} bytes of snapshots", e.output_bytes)
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "{}: about {:.2e} steps of {:.2e} s to t = {} s{size}",
+            scene.name, e.steps, e.dt, scene.time.t_end
+        );
+    }
     let start = Instant::now();
     let mut run = Run::new(scene.clone());
     let mass_initial = run.solver().totals().mass;
@@ -61,7 +83,14 @@ pub fn run_observed(
     let mut next_observe = observe_every;
     let progress = Progress::new(opts.progress, scene.time.t_end);
     let mut instability = None;
+    let mut stopped = false;
     while !run.finished() && instability.is_none() {
+        if interrupted() {
+            // The state reached is recorded as an output of its own.
+            series.push(write_record(&run, out.as_mut())?);
+            stopped = true;
+            break;
+        }
         let reached = match run.step(f64::INFINITY) {
             Ok(reached) => {
                 let t = run.solver().time();
@@ -94,8 +123,19 @@ pub fn run_observed(
     let res = &scene.resolution;
     let summary = Summary {
         case: scene.name.clone(),
-        status: if instability.is_some() { "unstable" } else { "ok" }.into(),
-        message: instability.as_ref().map_or_else(|| "completed".into(), |e| e.to_string()),
+        status: if instability.is_some() {
+            "unstable"
+        } else if stopped {
+            "interrupted"
+        } else {
+            "ok"
+        }
+        .into(),
+        message: match (&instability, stopped) {
+            (Some(e), _) => e.to_string(),
+            (None, true) => format!("interrupted at t = {:.4} s", solver.time()),
+            (None, false) => "completed".into(),
+        },
         sim_time: solver.time(),
         steps: solver.steps(),
         wall_time_s: wall,

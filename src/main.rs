@@ -37,6 +37,9 @@ struct Cli {
     /// No progress output.
     #[arg(long, short)]
     quiet: bool,
+    /// With --out: replace another run's outputs in DIR (only the files jetsph writes).
+    #[arg(long)]
+    overwrite: bool,
     /// Run even where the estimate says the run would take more than 1e8 steps or write more
     /// than 10 GB.
     #[arg(long)]
@@ -138,12 +141,12 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     for w in scene::warnings(&loaded.scene) {
         eprintln!("warning: {}: {w}", loaded.origin);
     }
-    if !cli.force {
-        let estimate = jetsph::run::Estimate::of(&loaded.scene);
-        let writes = cli.no_window && cli.out.is_some();
-        if let Some(why) = estimate.refusal(writes) {
-            return Err(format!("{}: {why}", loaded.origin));
-        }
+    let estimate = jetsph::run::Estimate::of(&loaded.scene);
+    let writes = cli.no_window && cli.out.is_some();
+    if !cli.force
+        && let Some(why) = estimate.refusal(writes)
+    {
+        return Err(format!("{}: {why}", loaded.origin));
     }
     if cli.frames.is_some() && !cli.no_window {
         return Err("--frames writes offscreen frames of a headless run: add --no-window".into());
@@ -154,7 +157,12 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if !cli.no_window {
         return open_window(loaded, &cli);
     }
-    let opts = RunOptions { out: cli.out.clone(), progress: !cli.quiet };
+    let opts = RunOptions {
+        out: cli.out.clone(),
+        overwrite: cli.overwrite,
+        progress: !cli.quiet,
+        interrupt: Some(interrupt_on_signals()?),
+    };
     let report = match &cli.frames {
         None => headless::run(&loaded.scene, &opts).map_err(|e| format!("{e:#}"))?,
         Some(dir) => run_with_frames(&loaded.scene, &opts, dir, &cli)?,
@@ -175,8 +183,29 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             eprintln!("error: {e}");
             Ok(ExitCode::from(1))
         }
+        None if s.status == "interrupted" => {
+            let kept =
+                cli.out.as_ref().map_or(String::new(), |d| format!("; outputs so far in {}", d.display()));
+            eprintln!("interrupted: stopped at t = {:.4} s{kept}", s.sim_time);
+            Ok(ExitCode::from(130))
+        }
         None => Ok(ExitCode::SUCCESS),
     }
+}
+
+/// A flag that Ctrl+C (SIGINT) or SIGTERM sets, for the headless run to stop after its step and
+/// write its summary; a second signal exits at once (code 130).
+fn interrupt_on_signals() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>, String> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let flag = std::sync::Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    })
+    .map_err(|e| format!("installing the Ctrl+C handler: {e}"))?;
+    Ok(flag)
 }
 
 /// The live window (feature `gui`).

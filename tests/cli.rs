@@ -249,3 +249,71 @@ fn frames_are_written() {
     assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 320);
     assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 200);
 }
+
+/// An output folder holds one run: a second run into it is refused in one line naming the
+/// folder (exit 2, nothing touched), unless `--overwrite`, which removes the first run's
+/// outputs, and only those: a Taylor-Green run to 0.04 s (5 snapshots) then one to 0.01 s
+/// leaves 2 snapshots, and a file of the user's stays.
+#[test]
+fn an_output_folder_holds_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let run = |t_end: &str, extra: &[&str]| {
+        let mut args = vec!["taylor-green", "--no-window", "-q", "--out", d, "--t-end", t_end];
+        args.extend(["--set", "output.every=0.01", "--set", "resolution.dx=0.05"]);
+        args.extend(extra);
+        jetsph(&args)
+    };
+    assert!(run("0.04", &[]).status.success());
+    std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    let snapshots = || {
+        let mut v: Vec<String> = std::fs::read_dir(dir.path().join("snapshots"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(".csv") && n != "index.csv")
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(snapshots().len(), 5);
+    assert_bad_input(
+        &["taylor-green", "--no-window", "-q", "--out", d, "--t-end", "0.01"],
+        &[d, "another run's outputs", "--overwrite"],
+    );
+    assert_eq!(snapshots().len(), 5, "a refused run touches nothing");
+    let out = run("0.01", &["--overwrite"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(snapshots(), ["000000.csv", "000001.csv"]);
+    assert_eq!(read(&dir.path().join("notes.txt")), "mine");
+}
+
+/// Ctrl+C (SIGINT) on a headless run: it stops after its step, writes summary.json with status
+/// `interrupted` and the time reached, says so in one line and exits with 130.
+#[test]
+fn an_interrupted_run_writes_its_summary_and_exits_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_jetsph"))
+        .args(["dam-break", "--no-window", "-q", "--threads", "1", "--out", d])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the run has written its first row it is stepping.
+    let series = dir.path().join("series.csv");
+    let start = std::time::Instant::now();
+    while !series.exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert_eq!(err.lines().filter(|l| l.starts_with("interrupted: ")).count(), 1, "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&read(&dir.path().join("summary.json"))).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    let t = summary["sim_time"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 1.0, "stopped at t = {t}");
+    assert!(summary["message"].as_str().unwrap().contains("interrupted at t ="));
+}

@@ -15,7 +15,7 @@ fn jet_run(dir: &Path) -> (jetsph::scene::Scene, RunReport) {
     let mut set = common::SMALL_FREE_JET.to_vec();
     set.extend(["time.t_end=0.8", "output.every=0.2", "jet.ramp=0.05"]);
     let sc = common::load("free-jet", &set);
-    let opts = RunOptions { out: Some(dir.to_path_buf()), progress: false };
+    let opts = RunOptions { out: Some(dir.to_path_buf()), ..RunOptions::default() };
     let rep = headless::run(&sc, &opts).expect("run");
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
     (sc, rep)

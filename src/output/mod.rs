@@ -43,9 +43,7 @@ pub const INDEX_HEADER: &str = "file,t";
 /// An output folder being written by a run. Creating it makes the folders; each method
 /// writes one kind of file and leaves it complete (flushed) on return.
 ///
-/// Files of an earlier run in the same folder are overwritten as the new run reaches them;
-/// `index.csv` and `snapshots.pvd` are reset at creation, so they only list this run's
-/// snapshots even if older numbered files remain.
+/// A headless run first [`claim`]s its folder, so it holds no other run's files.
 #[derive(Debug)]
 pub struct OutputDir {
     dir: PathBuf,
@@ -70,6 +68,63 @@ struct SnapshotSeries {
     index: BufWriter<File>,
     /// (vtp file name, t) of every snapshot written, for the .pvd collection.
     entries: Vec<(String, f64)>,
+}
+
+/// What a run writes into its folder, relative to it: each is a run's output.
+fn is_run_output(rel: &Path) -> bool {
+    let name = |p: &Path| p.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+    match rel.parent().map(|p| p.as_os_str().to_str().unwrap_or("")) {
+        Some("") => matches!(name(rel).as_str(), "series.csv" | "summary.json" | "jet.csv"),
+        Some("snapshots") => {
+            let n = name(rel);
+            let numbered = |ext: &str| {
+                n.strip_suffix(ext)
+                    .is_some_and(|stem| stem.len() == 6 && stem.bytes().all(|b| b.is_ascii_digit()))
+            };
+            n == "index.csv" || n == "snapshots.pvd" || numbered(".csv") || numbered(".vtp")
+        }
+        _ => false,
+    }
+}
+
+/// The run outputs already in `dir` (paths relative to it), sorted.
+fn run_outputs_in(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for sub in ["", "snapshots"] {
+        let Ok(entries) = fs::read_dir(dir.join(sub)) else { continue };
+        for e in entries.flatten() {
+            let rel = Path::new(sub).join(e.file_name());
+            if e.file_type().is_ok_and(|t| t.is_file()) && is_run_output(&rel) {
+                found.push(rel);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// Makes `dir` ready for a new run: a folder that holds another run's outputs is refused (one
+/// line naming it and what it holds), unless `overwrite`, which removes those outputs, and only
+/// them (other files stay), so that the folder ends holding one run.
+pub fn claim(dir: &Path, overwrite: bool) -> Result<()> {
+    let found = run_outputs_in(dir);
+    if found.is_empty() {
+        return Ok(());
+    }
+    if !overwrite {
+        let first: Vec<String> = found.iter().take(3).map(|p| p.display().to_string()).collect();
+        bail!(
+            "--out {}: holds another run's outputs ({}{}); add --overwrite to replace them, or choose another folder",
+            dir.display(),
+            first.join(", "),
+            if found.len() > 3 { format!(" and {} more", found.len() - 3) } else { String::new() }
+        );
+    }
+    for rel in &found {
+        let path = dir.join(rel);
+        fs::remove_file(&path).with_context(|| format!("--overwrite: removing {}", path.display()))?;
+    }
+    Ok(())
 }
 
 impl OutputDir {

@@ -10,7 +10,8 @@ use serde::Serialize;
 pub struct Summary {
     /// Case name (from the scene file).
     pub case: String,
-    /// `"ok"`, or `"unstable"` when the run stopped on a blow-up.
+    /// `"ok"`, `"unstable"` when the run stopped on a blow-up, or `"interrupted"` when Ctrl+C
+    /// or SIGTERM stopped it.
     pub status: String,
     /// Human-readable detail (why it stopped, or empty).
     pub message: String,
