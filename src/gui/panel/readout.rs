@@ -32,10 +32,11 @@ impl Panel {
             )
         });
         let line = format!(
-            "t={:.5} steps={} fps={:.1} particles={} fluid={} field={} status={} jet_velocity={:.4} \
+            "t={:.5} steps={} sim_per_wall={:.4} fps={:.1} particles={} fluid={} field={} status={} jet_velocity={:.4} \
              jet_position={:.4} jet_changes={} ui_ms={:.1} acquire_ms={:.1} draw_ms={:.1} present_ms={:.1}{slider}\n",
             f.stats.t,
             f.stats.steps,
+            f.stats.sim_per_wall,
             self.fps,
             f.stats.n_particles,
             f.stats.n_fluid,
