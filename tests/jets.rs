@@ -100,9 +100,10 @@ fn coflow_laws(stations: &[f64], r: &JetRun) {
 /// dM/dt + J(s) + P(s) + S(s) = U0^2 b + P(0)
 /// ```
 /// M the x-momentum inside, J = int u^2 dn, P = int p / rho0 dn the pressure's force on a face,
-/// S the x-momentum out through the sides (`common::momentum_balance`). Measured: P(0) = -0.221
-/// U0^2 b, balance 0.963, 0.947, 0.960, 0.926, 0.974 of U0^2 b + P(0) at 2, 3, 4, 6, 8 b (dM/dt
-/// +0.006 to -0.132 U0^2 b as the starting jet's slug passes), mass flux 1.005 rho0 U0 b.
+/// S the x-momentum out through the sides (`common::momentum_balance`). Measured: P(0) = -0.198
+/// U0^2 b, balance 0.936, 0.925, 0.949, 0.944, 0.931 of U0^2 b + P(0) at 2, 3, 4, 6, 8 b (dM/dt
+/// +0.007 to -0.106 U0^2 b as the starting jet's slug passes), mass flux 1.005 rho0 U0 b
+/// (symplectic: P(0) = -0.221 U0^2 b, balance 0.926-0.974).
 #[test]
 fn free_jet_keeps_its_momentum() {
     let box_: Vec<&str> = jetsph::diagnostics::reference::FREE_JET_BOX.to_vec();

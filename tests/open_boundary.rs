@@ -6,11 +6,11 @@ use jetsph::headless::{self, RunOptions};
 use jetsph::scene;
 
 /// Ten flow-through times of uniform channel flow through an inflow and an outflow buffer: mass
-/// booked exactly; over the last flow-through time flow in equals flow out (measured 0.2 %
-/// apart, bound 1 %); particle count and kinetic energy steady over the second half (0.0 % and
-/// 0.01 %, bound 1 %); the mean depth within 1 % of H at every output (at most 0.7 % above);
+/// booked exactly; over the last flow-through time flow in equals flow out (measured 0.00 %
+/// apart, bound 1 %); particle count and kinetic energy steady over the second half (0.00 %,
+/// bound 1 %); the mean depth within 1 % of H at every output (at most 0.50 % above);
 /// each 0.1 m slab's surface level (its highest particle plus dx/2, which moves in steps of a
-/// fraction of dx = 10 % of H) within 2 % of H (1.7 % above behind the inlet).
+/// fraction of dx = 10 % of H) within 2 % of H (1.6 % above behind the inlet).
 #[test]
 fn open_channel_holds_depth_and_flow() {
     let loaded = scene::load("open-channel", &[]).unwrap();
