@@ -209,11 +209,11 @@ fn open_channel_three_flow_through_times() {
     channel_long_run(3.0);
 }
 
-/// Fifty flow-through times (about 200 s of one core). Measured: mass and mean depth 0.50 %
-/// above the start (it fills a little in its first second, then holds), flow in and out
-/// matched over the last flow-through time to 0.00 %, surface levels at the end 1.001-1.017 H
-/// (the 1.7 % in the two slabs behind the inlet); 200 s wall on one thread. Before the volume
-/// relaxation: 0.67 % (0.50 % after 3 and 10 flow-through times), the same levels.
+/// Fifty flow-through times (61 s on two cores). Measured: mass and mean depth 0.50 % above
+/// the start (it fills a little in its first second, then holds), flow in and out matched over
+/// the last flow-through time to 0.00 %, surface levels at the end 1.001-1.016 H (the 1.6 % in
+/// the two slabs behind the inlet; symplectic 1.001-1.017 H). Before the volume relaxation:
+/// 0.67 % (0.50 % after 3 and 10 flow-through times), the same levels.
 #[test]
 #[ignore = "slow tier: 50 flow-through times"]
 fn open_channel_fifty_flow_through_times() {
@@ -320,11 +320,13 @@ fn shifting_leaves_buffers_alone() {
     assert!(rep.instability.is_none(), "{:?}", rep.instability);
 }
 
-/// Fifty flow-through times L / U0 (50 s; about an hour on two cores). Measured (a CLI run of
-/// this test's output times): stable to 50 s, the count 0.9959-1.0023 of its start, the level
-/// 0.9919-1.0033 H. (measurements: docs/notes/2026-12-21-tank-long-run.md)
+/// Fifty flow-through times L / U0 (50 s). Measured with the symplectic scheme (about an hour on
+/// two cores): stable to 50 s, the count 0.9959-1.0023 of its start, the level 0.9919-1.0033 H.
+/// With the Verlet default (861 s): the count 0.9969-1.0015, the level 0.9898-1.0000 H, its
+/// worst at t = 13.5 s: it fails its 1 % bound by 0.02 % of H.
+/// (measurements: docs/notes/2026-12-21-tank-long-run.md)
 #[test]
-#[ignore = "slow tier: 50 flow-through times, about an hour"]
+#[ignore = "slow tier: 50 flow-through times, about 15 minutes"]
 fn tank_bottom_jet_fifty_flow_through_times() {
     tank_bottom_jet_long_run(50.0);
 }
