@@ -84,10 +84,14 @@ pub fn run_observed(
     let progress = Progress::new(opts.progress, scene.time.t_end);
     let mut instability = None;
     let mut stopped = false;
+    // Whether the state reached is recorded (the last step ended at an output time).
+    let mut recorded = true;
     while !run.finished() && instability.is_none() {
         if interrupted() {
-            // The state reached is recorded as an output of its own.
-            series.push(write_record(&run, out.as_mut())?);
+            // The state reached is recorded as an output of its own, where it is not yet.
+            if !recorded {
+                series.push(write_record(&run, out.as_mut())?);
+            }
             stopped = true;
             break;
         }
@@ -107,6 +111,7 @@ pub fn run_observed(
                 true
             }
         };
+        recorded = reached;
         if reached {
             series.push(write_record(&run, out.as_mut())?);
             for note in run.solver_mut().take_notes() {

@@ -133,6 +133,33 @@ struct Neighbour {
     no_slip: bool,
 }
 
+impl Neighbour {
+    /// Particle b with the state `[p, rho, u, v]` (its own, or a wall's extrapolated one) and
+    /// the background pressure `pbg` added to p.
+    #[inline(always)]
+    fn new(parts: &Particles, b: usize, [p, rho, u, v]: [f64; 4], pbg: f64) -> Self {
+        Neighbour {
+            x: parts.x[b],
+            y: parts.y[b],
+            u,
+            v,
+            rho,
+            p: p + pbg,
+            fluid: is_fluid_like(parts.kind[b]),
+            no_slip: parts.no_slip[b],
+        }
+    }
+}
+
+/// Whether the tensile switch of an interior particle applies in its pair with a neighbour of
+/// kind `kb`: not with outflow particles in a tank (pressure strips under a free surface,
+/// `tensile_at_outflow` false), whose particles their lanes move, where p_b - p_a stretched
+/// fluid in tension further; elsewhere it does (without it an outlet draws fluid in tension in).
+#[inline(always)]
+fn switch_applies(m: &Model, kb: Kind) -> bool {
+    kb != Kind::Outflow || m.tensile_at_outflow
+}
+
 /// P_ab of the momentum sum: [`pressure_pair`] between fluid particles (the tensile switch
 /// `switch_b`); against a wall, which pushes but never pulls (a fluid particle in tension
 /// would be drawn through it), at least the impact pressure rho0 c0 u_n of a particle moving
@@ -285,26 +312,14 @@ pub fn gradients_and_momentum(
                 return;
             }
             let kb = parts.kind[b];
-            let fluid = is_fluid_like(kb);
-            let [pb, rho_b, ub, vb] =
-                if fluid { [parts.p[b], parts.rho[b], parts.u[b], parts.v[b]] } else { walls[b] };
-            let nb = Neighbour {
-                x: x[b],
-                y: y[b],
-                u: ub,
-                v: vb,
-                rho: rho_b,
-                p: pb + pbg,
-                fluid,
-                no_slip: parts.no_slip[b],
-            };
+            let state =
+                if is_fluid_like(kb) { [parts.p[b], parts.rho[b], parts.u[b], parts.v[b]] } else { walls[b] };
+            let nb = Neighbour::new(parts, b, state, pbg);
             let pab = pressure_term(m, pa, ua, va, &nb, false);
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
             if m.tensile_switch {
-                // As in `rates_impl`: the switch of an interior particle, outflow pairs aside.
-                let switched = kb != Kind::Outflow || m.tensile_at_outflow;
-                let pab = if switched { pressure_term(m, pa, ua, va, &nb, true) } else { pab };
+                let pab = if switch_applies(m, kb) { pressure_term(m, pa, ua, va, &nb, true) } else { pab };
                 fp_switched[0] += pab * rx * fvol;
                 fp_switched[1] += pab * ry * fvol;
             }
@@ -385,21 +400,8 @@ fn rates_impl<const MOM: bool, const CONT: bool>(
             if !MOM {
                 return;
             }
-            // The tensile switch is left out of pairs with outflow particles in a tank (pressure
-            // strips under a free surface, `tensile_at_outflow` false): the strips' particles
-            // are moved by their lanes, and p_b - p_a against them stretched fluid in tension
-            // further. Elsewhere it stays: without it an outlet draws fluid in tension in.
-            let switch_b = tensile && (kb != Kind::Outflow || m.tensile_at_outflow);
-            let nb = Neighbour {
-                x: x[b],
-                y: y[b],
-                u: ub,
-                v: vb,
-                rho: parts.rho[b],
-                p: parts.p[b] + pbg,
-                fluid: fluid_b,
-                no_slip: parts.no_slip[b],
-            };
+            let switch_b = tensile && switch_applies(m, kb);
+            let nb = Neighbour::new(parts, b, [parts.p[b], parts.rho[b], ub, vb], pbg);
             let pab = pressure_term(m, pa, ua, va, &nb, switch_b);
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
