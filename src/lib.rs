@@ -14,4 +14,4 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sph;
-pub mod study;
+pub mod sweep;

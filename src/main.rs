@@ -93,7 +93,12 @@ enum Command {
     Bench(jetsph::bench::BenchArgs),
     /// Speed against accuracy: a sweep of a validation scene (dx list x --vary values), its
     /// errors and costs in DIR/study.csv, charted in study.svg/png and convergence.svg/png.
-    Study(jetsph::study::StudyArgs),
+    Study(jetsph::sweep::study::StudyArgs),
+    /// Any scene over any fields (--vary KEY=V1,V2,... or KEY=FROM:TO:N): each run in
+    /// DIR/runs/, the jet's measures and the mass books in DIR/sweep.csv, charted in
+    /// DIR/sweep.svg/png; --plan DIR writes one command a run for a cluster, --collect DIR
+    /// gathers them.
+    Sweep(jetsph::sweep::command::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -113,7 +118,11 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     }
     if let Some(Command::Study(args)) = &cli.command {
         // Each run gets its own pool of --threads threads (default 1; the runs go in parallel).
-        jetsph::study::run(args, cli.threads.unwrap_or(1)).map_err(|e| format!("{e:#}"))?;
+        jetsph::sweep::study::run(args, cli.threads.unwrap_or(1)).map_err(|e| format!("{e:#}"))?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(Command::Sweep(args)) = &cli.command {
+        jetsph::sweep::command::run(args, cli.threads.unwrap_or(1)).map_err(|e| format!("{e:#}"))?;
         return Ok(ExitCode::SUCCESS);
     }
     if let Some(n) = cli.threads {

@@ -90,22 +90,62 @@ impl MeanProfiles {
 
     /// The sections of the mean profiles (None where a station has no clear jet).
     pub fn sections(&self) -> Vec<Option<Section>> {
-        self.stations
+        self.sections_in_current(0.0)
+    }
+
+    /// [`Self::sections`] in a current of speed `ambient` (see [`section_in_current`]).
+    pub fn sections_in_current(&self, ambient: f64) -> Vec<Option<Section>> {
+        (0..self.stations.len()).map(|k| section_of(self.stations[k], &self.profile(k), ambient)).collect()
+    }
+
+    /// The mean profile at station k: (n, u_s, C) at the sample points any snapshot reached.
+    pub fn profile(&self, k: usize) -> Vec<(f64, f64, f64)> {
+        self.sums[k]
             .iter()
-            .zip(&self.sums)
-            .map(|(&s, sums)| {
-                let pts: Vec<(f64, f64, f64)> = sums
-                    .iter()
-                    .filter(|a| a.3 > 0)
-                    .map(|a| {
-                        let n = a.3 as f64;
-                        (a.0 / n, a.1 / n, a.2 / n)
-                    })
-                    .collect();
-                section_of(s, &pts, 0.0)
+            .filter(|a| a.3 > 0)
+            .map(|a| {
+                let n = a.3 as f64;
+                (a.0 / n, a.1 / n, a.2 / n)
             })
             .collect()
     }
+
+    /// The stations (m along the axis).
+    pub fn stations(&self) -> &[f64] {
+        &self.stations
+    }
+}
+
+/// The volume flux of a profile of (n, u_s, C) samples in order across a jet in a current of
+/// speed `ambient`: the integral of the excess velocity u_s - ambient over the run of samples
+/// around its peak where it is positive (trapezoidal, the ends at the zero crossings), the
+/// flux the jet carries beyond the current's (m^2/s); None without a positive peak.
+pub fn volume_flux(pts: &[(f64, f64, f64)], ambient: f64) -> Option<f64> {
+    let ex = |k: usize| pts[k].1 - ambient;
+    let (imax, _) = pts.iter().enumerate().max_by(|a, b| a.1.1.total_cmp(&b.1.1))?;
+    if ex(imax).is_nan() || ex(imax) <= 0.0 {
+        return None;
+    }
+    let (mut lo, mut hi) = (imax, imax);
+    while lo > 0 && ex(lo - 1) > 0.0 {
+        lo -= 1;
+    }
+    while hi + 1 < pts.len() && ex(hi + 1) > 0.0 {
+        hi += 1;
+    }
+    let mut q: f64 = (lo..hi).map(|k| 0.5 * (ex(k) + ex(k + 1)) * (pts[k + 1].0 - pts[k].0)).sum();
+    // The triangles out to where the excess crosses zero between samples.
+    let tail = |inner: usize, outer: usize| {
+        let (a, b) = (ex(inner), ex(outer));
+        0.5 * a * (a / (a - b)) * (pts[outer].0 - pts[inner].0).abs()
+    };
+    if lo > 0 {
+        q += tail(lo, lo - 1);
+    }
+    if hi + 1 < pts.len() {
+        q += tail(hi, hi + 1);
+    }
+    Some(q)
 }
 
 /// The section of a profile of (n, u_s, C) samples in order across the jet, in a current of

@@ -73,7 +73,7 @@ pub fn builtin_study(scene: &str) -> Option<&'static BuiltinStudy> {
 mod tests {
     use super::*;
     use crate::diagnostics::reference;
-    use crate::study::plan::{self, Vary};
+    use crate::sweep::plan::{self, Spacings, Vary};
 
     /// Every built-in study names a scene with an error measure and plans without error
     /// (each of its runs loads and validates).
@@ -83,7 +83,9 @@ mod tests {
             let base = crate::scene::load(b.scene, &[]).unwrap().scene;
             let r = reference::reference(&base.name).unwrap_or_else(|| panic!("{}: no reference", b.scene));
             let vary: Vec<Vary> = b.vary.iter().map(|v| Vary::parse(v).unwrap()).collect();
-            let runs = plan::plan(b.scene, r, &base, b.dx, &vary, b.t_end).unwrap();
+            let fixed: Vec<String> = r.fixed.iter().map(|s| s.to_string()).collect();
+            let sp = Some(Spacings { dx: b.dx, resize: r.resize });
+            let runs = plan::plan(b.scene, &base, &fixed, false, sp, &vary, b.t_end).unwrap();
             let n: usize = b.dx.len() * vary.iter().map(|v| v.values.len()).product::<usize>();
             assert_eq!(runs.len(), n, "{}", b.scene);
         }

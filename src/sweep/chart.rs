@@ -98,7 +98,7 @@ fn ticks(r: &std::ops::Range<f64>, dense: bool) -> Vec<f64> {
 }
 
 /// A tick label: plain for 0.001 to 9999, else `2e-5`.
-fn tick_label(v: &f64) -> String {
+pub(super) fn tick_label(v: &f64) -> String {
     if (1e-3..1e4).contains(&v.abs()) {
         let s = format!("{v:.4}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -149,17 +149,17 @@ fn desc_size(y_desc: &str) -> u32 {
 
 /// Series k's line: solid for even k, dashed for odd (a series that lies on another, as RK4 on
 /// the symplectic scheme in a steady flow, stays visible). (dash, gap) in pixels.
-fn dashes(k: usize) -> (u32, u32) {
+pub(super) fn dashes(k: usize) -> (u32, u32) {
     if k.is_multiple_of(2) { (10_000, 0) } else { (9, 6) }
 }
 
 /// Series k's marker: a filled dot for even k, a ring around it for odd.
-fn marker(k: usize, color: RGBAColor) -> (u32, ShapeStyle) {
+pub(super) fn marker(k: usize, color: RGBAColor) -> (u32, ShapeStyle) {
     if k.is_multiple_of(2) { (4, color.filled()) } else { (7, color.stroke_width(2)) }
 }
 
 /// Series colour k: ten well-separated hues that read on white (no pale yellow), repeating.
-fn colour(k: usize) -> RGBAColor {
+pub(super) fn colour(k: usize) -> RGBAColor {
     const HUES: [(u8, u8, u8); 10] = [
         (31, 119, 180),
         (214, 39, 40),
@@ -314,15 +314,26 @@ fn both_dyn(
     svg: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
     png: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
 ) -> Result<()> {
+    both_sized(dir, name, SIZE, svg, png)
+}
+
+/// Draws a chart of `size` pixels into `dir/NAME.svg` and `dir/NAME.png`.
+pub(super) fn both_sized(
+    dir: &Path,
+    name: &str,
+    size: (u32, u32),
+    svg: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
+    png: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<()>,
+) -> Result<()> {
     register_font();
     let svg_path = dir.join(format!("{name}.svg"));
     let png_path = dir.join(format!("{name}.png"));
     {
-        let root = SVGBackend::new(&svg_path, SIZE).into_drawing_area();
+        let root = SVGBackend::new(&svg_path, size).into_drawing_area();
         svg(&root)?;
         root.present().map_err(|e| anyhow!("{}: {e}", svg_path.display()))?;
     }
-    let root = BitMapBackend::new(&png_path, SIZE).into_drawing_area();
+    let root = BitMapBackend::new(&png_path, size).into_drawing_area();
     png(&root)?;
     root.present().map_err(|e| anyhow!("{}: {e}", png_path.display()))?;
     Ok(())

@@ -1,4 +1,4 @@
-//! `study.csv`: one row per run. The columns before `status` are the run's settings (its
+//! A sweep's table (`study.csv`, `sweep.csv`): one row per run. The columns before `status` are the run's settings (its
 //! identity: a rerun skips a planned run whose settings match a row's exactly); `status` and
 //! the columns after it are what was measured. Rows are appended and flushed as runs finish,
 //! so a study stopped midway keeps every finished row.
@@ -25,7 +25,7 @@ pub fn read(path: &Path) -> Result<(Vec<String>, Vec<String>, Vec<Row>)> {
     let header: Vec<String> = rd.headers()?.iter().map(str::to_string).collect();
     let Some(at) = header.iter().position(|c| c == STATUS) else {
         bail!(
-            "{}: not a study table (no `{STATUS}` column); move it away or pick another --out",
+            "{}: not a sweep's table (no `{STATUS}` column); move it away or pick another --out",
             path.display()
         );
     };
@@ -81,6 +81,11 @@ impl Table {
         Ok(Table { path: path.to_path_buf(), header, writer: csv::Writer::from_writer(file) })
     }
 
+    /// The columns.
+    pub fn header(&self) -> &[String] {
+        &self.header
+    }
+
     /// Appends one row (columns it lacks are left empty) and flushes it to disk.
     pub fn append(&mut self, row: &Row) -> Result<()> {
         let rec: Vec<&str> = self.header.iter().map(|c| row.get(c).map_or("", String::as_str)).collect();
@@ -88,6 +93,49 @@ impl Table {
         self.writer.flush().with_context(|| format!("{}", self.path.display()))?;
         Ok(())
     }
+}
+
+/// A sweep's table opened to resume it: the rows kept from an earlier attempt (all but
+/// `failed` ones, which are tried again; unstable runs are results and are kept), which
+/// planned runs are still to run, and the table rewritten with the kept rows, open to append.
+pub struct Resumed {
+    pub table: Table,
+    /// Per planned run, its row once known.
+    pub rows: Vec<Option<Row>>,
+    /// Planned runs without a row.
+    pub pending: Vec<usize>,
+}
+
+impl Resumed {
+    /// Appends planned run i's row to the table (flushed) and keeps it.
+    pub fn record(&mut self, i: usize, row: Row) -> Result<()> {
+        self.table.append(&row)?;
+        self.rows[i] = Some(row);
+        Ok(())
+    }
+}
+
+/// Opens the table at `path` for runs with `settings` columns and `measured` columns: a
+/// planned run is done where a kept row has exactly its settings.
+pub fn resume(
+    path: &Path,
+    runs: &[crate::sweep::plan::PlannedRun],
+    settings: &[String],
+    measured: &[String],
+) -> Result<Resumed> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    }
+    let (old_settings, old_measured, mut old_rows) = read(path)?;
+    old_rows.retain(|r| r.get(STATUS).map(String::as_str) != Some("failed"));
+    let header = [union(&old_settings, settings), union(measured, &old_measured)].concat();
+    let rows: Vec<Option<Row>> = runs
+        .iter()
+        .map(|r| old_rows.iter().find(|row| same_settings(row, &old_settings, &r.settings)).cloned())
+        .collect();
+    let pending = (0..runs.len()).filter(|&i| rows[i].is_none()).collect();
+    let table = Table::create(path, header, &old_rows)?;
+    Ok(Resumed { table, rows, pending })
 }
 
 #[cfg(test)]
