@@ -17,6 +17,9 @@ pub struct JetProfile {
     pub law_half_width: Vec<[f64; 2]>,
     /// The law's viscosity is the artificial viscosity's effective one.
     pub effective_nu: bool,
+    /// The jet's penetration (m) and whether it reached a surface or wall first
+    /// ([`jet::penetration`] of the sections from 2 b, every b, up to the first gap).
+    pub penetration: Option<(f64, bool)>,
 }
 
 /// Measures a scene's jet where it issues now.
@@ -29,6 +32,8 @@ pub struct JetAxis {
     alpha_h: f64,
     domain: ([f64; 2], [f64; 2]),
     dx: f64,
+    /// The current the jet issues into (m/s).
+    ambient: f64,
 }
 
 impl JetAxis {
@@ -41,6 +46,7 @@ impl JetAxis {
             alpha_h: scene.fluid.alpha * scene.h(),
             domain: (scene.domain.x, scene.domain.y),
             dx: scene.resolution.dx,
+            ambient: jet::ambient_speed(scene),
         })
     }
 
@@ -62,10 +68,17 @@ impl JetAxis {
         let reach = if d[0] != 0.0 { (o[1] - y0).min(y1 - o[1]) } else { (o[0] - x0).min(x1 - o[0]) };
         let k = jet::nozzle_momentum_flux(self.profile, velocity, b);
         let mut dist = 2.0 * b;
+        let mut centreline = Vec::new();
+        let mut gap = false;
         while dist < 0.9 * length && reach > 2.0 * self.dx {
             if let Some(sec) = jet::section(&ip, o, d, dist, 0.95 * reach, 0.5 * self.dx) {
                 p.u_max.push([dist, sec.u_max]);
                 p.half_width.push([dist, sec.half_width]);
+                if !gap {
+                    centreline.push((dist, sec.u_max));
+                }
+            } else {
+                gap = true;
             }
             let nu = self.nu.unwrap_or(self.alpha_h * c0 / 8.0);
             if nu > 0.0 && k > 0.0 {
@@ -75,6 +88,8 @@ impl JetAxis {
             }
             dist += b;
         }
+        p.penetration =
+            (!centreline.is_empty()).then(|| jet::penetration(&centreline, velocity, self.ambient));
         p
     }
 }

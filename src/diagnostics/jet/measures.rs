@@ -124,7 +124,9 @@ impl JetMeasures {
         let u0 = self.u0_sum / self.samples.max(1) as f64;
         let sections = self.profiles.sections_in_current(ua);
         let st = self.profiles.stations();
-        let (penetration, at_boundary) = penetration(st, &sections, u0, ua);
+        let centreline: Vec<(f64, f64)> =
+            st.iter().zip(&sections).map_while(|(&s, sec)| sec.map(|sec| (s, sec.u_max))).collect();
+        let (penetration, at_boundary) = penetration(&centreline, u0, ua);
         let fluxes: Vec<Option<f64>> =
             (0..st.len()).map(|k| volume_flux(&self.profiles.profile(k), ua)).collect();
         // Stations of the free jet: from 2 b to 2 b short of the penetration.
@@ -161,16 +163,16 @@ impl JetMeasures {
     }
 }
 
-/// The penetration (m) and whether a boundary set it: the first station where the mean
-/// centreline excess velocity is at most [`PENETRATION_FRACTION`] of u0 - ua, interpolated
-/// linearly from the station before; else the last station of an unbroken run of sections
-/// from the first (the jet met a surface or wall). NaN without a section at the first.
-fn penetration(stations: &[f64], sections: &[Option<Section>], u0: f64, ua: f64) -> (f64, bool) {
+/// The penetration (m) and whether a boundary set it, from a jet's centreline velocities
+/// `(s, u_c)` at successive stations from the exit (up to the first without a section): the
+/// first station where the excess u_c - ua is at most [`PENETRATION_FRACTION`] of u0 - ua,
+/// interpolated linearly from the station before; else the last station (the jet met a
+/// surface or wall). NaN without a station.
+pub fn penetration(centreline: &[(f64, f64)], u0: f64, ua: f64) -> (f64, bool) {
     let level = PENETRATION_FRACTION * (u0 - ua);
     let mut last: Option<(f64, f64)> = None;
-    for (&s, sec) in stations.iter().zip(sections) {
-        let Some(sec) = sec else { break };
-        let ex = sec.u_max - ua;
+    for &(s, u) in centreline {
+        let ex = u - ua;
         if ex <= level {
             return match last {
                 Some((s0, e0)) => (s0 + (e0 - level) / (e0 - ex) * (s - s0), false),
@@ -189,30 +191,18 @@ fn penetration(stations: &[f64], sections: &[Option<Section>], u0: f64, ua: f64)
 mod tests {
     use super::*;
 
-    fn sec(s: f64, u: f64) -> Option<Section> {
-        Some(Section {
-            s,
-            u_max: u,
-            half_width: 0.1,
-            tracer_half_width: 0.1,
-            y_max: 0.0,
-            tracer_centroid: 0.0,
-        })
-    }
-
     /// Read where the excess velocity crosses half the exit's, between stations; at the last
-    /// section where the fluid ends first.
+    /// station where the fluid ends first.
     #[test]
     fn penetration_interpolates_or_stops_at_the_boundary() {
-        let st = [1.0, 2.0, 3.0, 4.0];
-        let (p, wall) =
-            penetration(&st, &[sec(1.0, 1.0), sec(2.0, 0.8), sec(3.0, 0.4), sec(4.0, 0.2)], 1.0, 0.0);
+        let (p, wall) = penetration(&[(1.0, 1.0), (2.0, 0.8), (3.0, 0.4), (4.0, 0.2)], 1.0, 0.0);
         assert!((p - 2.75).abs() < 1e-12 && !wall, "{p}");
         // In a current of 0.2: half of the excess 0.8 is 0.4 above it, 0.6.
-        let (p, _) = penetration(&st, &[sec(1.0, 1.0), sec(2.0, 0.7), sec(3.0, 0.5), None], 1.0, 0.2);
+        let (p, _) = penetration(&[(1.0, 1.0), (2.0, 0.7), (3.0, 0.5)], 1.0, 0.2);
         assert!((p - 2.5).abs() < 1e-12, "{p}");
-        let (p, wall) = penetration(&st, &[sec(1.0, 1.0), sec(2.0, 0.9), None, sec(4.0, 0.1)], 1.0, 0.0);
+        let (p, wall) = penetration(&[(1.0, 1.0), (2.0, 0.9)], 1.0, 0.0);
         assert!(p == 2.0 && wall);
+        assert!(penetration(&[], 1.0, 0.0).0.is_nan());
     }
 
     /// A triangle of excess velocity 1 at its peak and half-width 1 holds unit flux, the ends

@@ -13,7 +13,7 @@ pub use super::interpolate::{Interpolator, Sample};
 pub use axis::{ambient_speed, stations};
 pub use fits::{PowerLaw, fit_power_laws};
 pub use flux::{momentum_flux, momentum_flux_particles, nozzle_momentum_flux};
-pub use measures::{JetMeasures, MEASURES, MeasureDef, PENETRATION_FRACTION, STATIONS_B};
+pub use measures::{JetMeasures, MEASURES, MeasureDef, PENETRATION_FRACTION, STATIONS_B, penetration};
 pub use rows::{JetRow, rows};
 pub use section::{MeanProfiles, Section, section, section_in_current, volume_flux};
 pub use theory::{WALL_JET_MOMENTUM_DECAY, bickley, wall_jet_local_exponents, wall_jet_momentum_ratio};

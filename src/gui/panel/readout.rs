@@ -73,6 +73,10 @@ impl Panel {
                 row("steps", format!("{} ({:.0} /s)", s.steps, s.steps_per_s));
                 row("dt", format!("{:.3e} s", s.dt));
                 row("frame rate", format!("{:.1} fps", self.fps));
+                if let Some((pen, at_boundary)) = self.profile.penetration {
+                    let how = if at_boundary { " (reaches the boundary)" } else { "" };
+                    row("jet penetration", format!("{pen:.3} m{how}"));
+                }
             });
         }
     }
