@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::Result;
 
 use crate::diagnostics::SeriesRow;
-use crate::output::{self, OutputDir, Summary};
+use crate::output::{self, OutputDir, SavedState, Summary};
 use crate::run::Run;
 use crate::scene::Scene;
 use crate::sph::{Instability, Snapshot, Solver};
@@ -27,6 +27,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Set (by Ctrl+C or SIGTERM): the run stops after its current step, status `interrupted`.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// With `out`: write the solver's state at each output time as `states/NNNNNN.state`.
+    pub save_state: bool,
 }
 
 /// What a run produced.
@@ -54,13 +56,32 @@ pub fn run_observed(
     observe_every: f64,
     observe: &mut dyn FnMut(&Solver) -> Result<()>,
 ) -> Result<RunReport> {
-    let mut out = match &opts.out {
-        Some(dir) => {
+    run_from(scene, opts, None, observe_every, observe)
+}
+
+/// [`run`] continuing from `state` (a saved state of `scene`, with any changes a restart may
+/// make already applied to the solver): its outputs continue the folder `opts.out` from the
+/// state's series row, as the run that saved it would have written them.
+pub fn restart(scene: &Scene, opts: &RunOptions, state: SavedState) -> Result<RunReport> {
+    run_from(scene, opts, Some(state), f64::INFINITY, &mut |_| Ok(()))
+}
+
+fn run_from(
+    scene: &Scene,
+    opts: &RunOptions,
+    state: Option<SavedState>,
+    observe_every: f64,
+    observe: &mut dyn FnMut(&Solver) -> Result<()>,
+) -> Result<RunReport> {
+    let mut out = match (&opts.out, &state) {
+        (Some(dir), None) => {
             output::claim(dir, opts.overwrite)?;
             Some(OutputDir::create(dir, scene.output.snapshots)?)
         }
-        None => None,
+        (Some(dir), Some(s)) => Some(OutputDir::resume(dir, s.row, s.solver.time(), scene.output.snapshots)?),
+        (None, _) => None,
     };
+    let scene_toml = if opts.save_state { toml::to_string(scene)? } else { String::new() };
     let interrupted = || opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
     if opts.progress {
         let e = crate::run::Estimate::of(scene);
@@ -75,10 +96,35 @@ pub fn run_observed(
         );
     }
     let start = Instant::now();
-    let mut run = Run::new(scene.clone());
-    let mass_initial = run.solver().totals().mass;
+    let (mut run, mass_initial, mut row) = match state {
+        None => {
+            let run = Run::new(scene.clone());
+            let mass = run.solver().totals().mass;
+            (run, mass, 0)
+        }
+        Some(s) => (Run::resumed(scene.clone(), s.solver, s.next_output), s.mass_initial, s.row),
+    };
+    // Each state recorded is series row `row`, and saved as such.
+    let save = |run: &Run, out: Option<&OutputDir>, row: u64| -> Result<()> {
+        let Some(o) = out.filter(|_| opts.save_state) else { return Ok(()) };
+        let state = output::StateRef {
+            scene_toml: &scene_toml,
+            row,
+            next_output: run.next_output_index(),
+            mass_initial,
+            solver: run.solver(),
+        };
+        o.write_state(row, &state)
+    };
+    // Rates count this run's own steps (a restart's solver carries the earlier ones).
+    let (t0, updates0) = (run.solver().time(), run.solver().work().particle_updates);
     let mut series = Vec::new();
-    series.push(write_record(&run, out.as_mut())?);
+    if row == 0 {
+        series.push(write_record(&run, out.as_mut())?);
+        save(&run, out.as_ref(), row)?;
+    } else {
+        series.push(SeriesRow::of(run.solver()));
+    }
     observe(run.solver())?;
     let mut next_observe = observe_every;
     let progress = Progress::new(opts.progress, scene.time.t_end);
@@ -90,7 +136,9 @@ pub fn run_observed(
         if interrupted() {
             // The state reached is recorded as an output of its own, where it is not yet.
             if !recorded {
+                row += 1;
                 series.push(write_record(&run, out.as_mut())?);
+                save(&run, out.as_ref(), row)?;
             }
             stopped = true;
             break;
@@ -113,7 +161,11 @@ pub fn run_observed(
         };
         recorded = reached;
         if reached {
+            row += 1;
             series.push(write_record(&run, out.as_mut())?);
+            if instability.is_none() {
+                save(&run, out.as_ref(), row)?;
+            }
             for note in run.solver_mut().take_notes() {
                 progress.note(&note);
             }
@@ -145,8 +197,8 @@ pub fn run_observed(
         steps: solver.steps(),
         wall_time_s: wall,
         particles_fluid_final: tot.n_fluid,
-        particle_updates_per_s: work.particle_updates as f64 / wall.max(1e-9),
-        sim_seconds_per_wall_second: solver.time() / wall.max(1e-9),
+        particle_updates_per_s: (work.particle_updates - updates0) as f64 / wall.max(1e-9),
+        sim_seconds_per_wall_second: (solver.time() - t0) / wall.max(1e-9),
         mass_initial,
         mass_final: tot.mass,
         mass_in: solver.mass_in(),

@@ -11,6 +11,7 @@ pub mod gui;
 pub mod headless;
 pub mod output;
 pub mod render;
+pub mod restart;
 pub mod run;
 pub mod scene;
 pub mod sph;

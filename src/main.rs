@@ -40,6 +40,14 @@ struct Cli {
     /// With --out: replace another run's outputs in DIR (only the files jetsph writes).
     #[arg(long)]
     overwrite: bool,
+    /// With --out: save the solver's whole state at each output time as DIR/states/NNNNNN.state.
+    #[arg(long)]
+    save_state: bool,
+    /// Continue a headless run from a saved state (DIR/states/NNNNNN.state), into its own
+    /// folder DIR unless --out; --set may change jet.velocity, jet.position, time.t_end and
+    /// output.* only.
+    #[arg(long, value_name = "FILE", conflicts_with = "case")]
+    restart: Option<PathBuf>,
     /// Run even where the estimate says the run would take more than 1e8 steps or write more
     /// than 10 GB.
     #[arg(long)]
@@ -141,6 +149,9 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         return Ok(ExitCode::SUCCESS);
     }
+    if let Some(file) = &cli.restart {
+        return restart(file, &cli);
+    }
     let case = cli.case.as_deref().unwrap_or(scene::DEFAULT_CASE);
     let mut set = cli.set.clone();
     if let Some(t) = cli.t_end {
@@ -166,16 +177,80 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if !cli.no_window {
         return open_window(loaded, &cli);
     }
+    if cli.save_state && cli.out.is_none() {
+        return Err("--save-state: the states go into the run's folder: add --out DIR".into());
+    }
     let opts = RunOptions {
         out: cli.out.clone(),
         overwrite: cli.overwrite,
         progress: !cli.quiet,
         interrupt: Some(interrupt_on_signals()?),
+        save_state: cli.save_state,
     };
     let report = match &cli.frames {
         None => headless::run(&loaded.scene, &opts).map_err(|e| format!("{e:#}"))?,
         Some(dir) => run_with_frames(&loaded.scene, &opts, dir, &cli)?,
     };
+    Ok(report_end(&report, opts.out.as_deref()))
+}
+
+/// `--restart FILE`: continues the saved run, headless, into its own folder or `--out`.
+fn restart(file: &std::path::Path, cli: &Cli) -> Result<ExitCode, String> {
+    if !cli.no_window {
+        return Err("--restart: continues a headless run: add --no-window".into());
+    }
+    if cli.frames.is_some() {
+        return Err("--restart: --frames is not available on a restarted run".into());
+    }
+    let mut set = cli.set.clone();
+    if let Some(t) = cli.t_end {
+        set.push(format!("time.t_end={t:?}"));
+    }
+    let r = jetsph::restart::prepare(file, &set)?;
+    let out = match (&cli.out, &r.home) {
+        (Some(o), _) => o.clone(),
+        (None, Some(h)) => h.clone(),
+        (None, None) => {
+            return Err(format!("--restart {}: not in a run's states/ folder: add --out DIR", file.display()));
+        }
+    };
+    let own = r.home.as_ref().is_some_and(|h| same_folder(h, &out));
+    if !own {
+        jetsph::output::claim(&out, cli.overwrite).map_err(|e| format!("{e:#}"))?;
+    }
+    if !cli.quiet {
+        for c in &r.changes {
+            eprintln!("restart: {c}");
+        }
+        eprintln!(
+            "restart: {} from t = {:.4} s (series row {}) into {}",
+            r.scene.name,
+            r.state.solver.time(),
+            r.state.row,
+            out.display()
+        );
+    }
+    let opts = RunOptions {
+        out: Some(out),
+        overwrite: false,
+        progress: !cli.quiet,
+        interrupt: Some(interrupt_on_signals()?),
+        save_state: cli.save_state,
+    };
+    let report = headless::restart(&r.scene, &opts, r.state).map_err(|e| format!("{e:#}"))?;
+    Ok(report_end(&report, opts.out.as_deref()))
+}
+
+/// Whether two paths name the same folder.
+fn same_folder(a: &std::path::Path, b: &std::path::Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+/// The run's last line and exit code: 0 done, 1 unstable, 130 interrupted.
+fn report_end(report: &headless::RunReport, out: Option<&std::path::Path>) -> ExitCode {
     let s = &report.summary;
     eprintln!(
         "{}: {} at t = {:.4} s after {} steps, {:.1} s wall, {:.3e} particle-updates/s, {:.3} simulated s per wall s",
@@ -187,18 +262,17 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         s.particle_updates_per_s,
         s.sim_seconds_per_wall_second
     );
-    match report.instability {
+    match &report.instability {
         Some(e) => {
             eprintln!("error: {e}");
-            Ok(ExitCode::from(1))
+            ExitCode::from(1)
         }
         None if s.status == "interrupted" => {
-            let kept =
-                cli.out.as_ref().map_or(String::new(), |d| format!("; outputs so far in {}", d.display()));
+            let kept = out.map_or(String::new(), |d| format!("; outputs so far in {}", d.display()));
             eprintln!("interrupted: stopped at t = {:.4} s{kept}", s.sim_time);
-            Ok(ExitCode::from(130))
+            ExitCode::from(130)
         }
-        None => Ok(ExitCode::SUCCESS),
+        None => ExitCode::SUCCESS,
     }
 }
 

@@ -48,6 +48,17 @@ impl Run {
         Run { scene, solver, every, k: 1 }
     }
 
+    /// A run continuing from a saved state: `solver` as saved, its clock at output index `k`.
+    pub fn resumed(scene: Scene, solver: Solver, k: u64) -> Self {
+        let every = output_interval(&scene);
+        Run { scene, solver, every, k }
+    }
+
+    /// The index of the next output time (the run's clock, as a saved state keeps it).
+    pub fn next_output_index(&self) -> u64 {
+        self.k
+    }
+
     pub fn scene(&self) -> &Scene {
         &self.scene
     }

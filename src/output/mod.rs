@@ -14,12 +14,16 @@
 //!   collection that opens the whole series with its times), both complete after every
 //!   snapshot.
 //!
+//! - `DIR/states/NNNNNN.state` (with `--save-state`): the solver's state at series row
+//!   NNNNNN, from which `--restart` continues the run (state.rs).
+//!
 //! Floats in CSV files are written in Rust's shortest round-trip form, so parsing them gives
 //! back the same bits; non-finite values appear as `NaN`, `inf`, `-inf` (which Rust, Python
 //! and NumPy parse).
 
 mod columns;
 mod csv;
+mod state;
 mod summary;
 mod vtk;
 
@@ -35,6 +39,7 @@ use crate::sph::snapshot::Snapshot;
 use columns::Columns;
 
 pub use csv::{read_snapshot_csv, snapshot_header};
+pub use state::{STATE_MAGIC, STATE_VERSION, SavedState, StateRef, read_state, write_state};
 pub use summary::Summary;
 
 /// Header line of `snapshots/index.csv`.
@@ -77,20 +82,27 @@ fn is_run_output(rel: &Path) -> bool {
         Some("") => matches!(name(rel).as_str(), "series.csv" | "summary.json" | "jet.csv"),
         Some("snapshots") => {
             let n = name(rel);
-            let numbered = |ext: &str| {
-                n.strip_suffix(ext)
-                    .is_some_and(|stem| stem.len() == 6 && stem.bytes().all(|b| b.is_ascii_digit()))
-            };
-            n == "index.csv" || n == "snapshots.pvd" || numbered(".csv") || numbered(".vtp")
+            n == "index.csv" || n == "snapshots.pvd" || numbered(&n, ".csv") || numbered(&n, ".vtp")
         }
+        Some("states") => numbered(&name(rel), ".state"),
         _ => false,
     }
+}
+
+/// Whether `name` is `NNNNNN` (six digits) then `ext`.
+fn numbered(name: &str, ext: &str) -> bool {
+    name.strip_suffix(ext).is_some_and(|stem| stem.len() == 6 && stem.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The number of a `NNNNNN.ext` file name.
+fn number_of(name: &str) -> Option<u64> {
+    name.get(..6).and_then(|n| n.parse().ok())
 }
 
 /// The run outputs already in `dir` (paths relative to it), sorted.
 fn run_outputs_in(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
-    for sub in ["", "snapshots"] {
+    for sub in ["", "snapshots", "states"] {
         let Ok(entries) = fs::read_dir(dir.join(sub)) else { continue };
         for e in entries.flatten() {
             let rel = Path::new(sub).join(e.file_name());
@@ -131,6 +143,10 @@ impl OutputDir {
     /// Creates `dir` (and parents) and, if `write_snapshots`, `dir/snapshots` with an empty
     /// `index.csv` and `snapshots.pvd`.
     pub fn create(dir: &Path, write_snapshots: bool) -> Result<Self> {
+        Self::create_dirs(dir, write_snapshots)
+    }
+
+    fn create_dirs(dir: &Path, write_snapshots: bool) -> Result<Self> {
         fs::create_dir_all(dir).with_context(|| format!("creating output folder {}", dir.display()))?;
         let snapshots = if write_snapshots {
             let sdir = dir.join("snapshots");
@@ -155,6 +171,49 @@ impl OutputDir {
             series: Table::new(dir.join("series.csv"), columns::SERIES),
             jet: Table::new(dir.join("jet.csv"), columns::JET),
         })
+    }
+
+    /// Opens the folder of a run to continue it from its series row `row` (time `t`): drops
+    /// every output written after that row (series and jet rows, snapshots, states), so
+    /// that the continued run's outputs follow on as the uninterrupted run's would.
+    pub fn resume(dir: &Path, row: u64, t: f64, write_snapshots: bool) -> Result<Self> {
+        let keep_lines =
+            |path: &Path, keep: &dyn Fn(usize, &str) -> bool| -> Result<Option<BufWriter<File>>> {
+                let Ok(text) = fs::read_to_string(path) else { return Ok(None) };
+                let kept: Vec<&str> = text
+                    .lines()
+                    .enumerate()
+                    .filter(|(i, l)| *i == 0 || keep(*i - 1, l))
+                    .map(|(_, l)| l)
+                    .collect();
+                write_file(path, |w| kept.iter().try_for_each(|l| writeln!(w, "{l}")))?;
+                let f = fs::OpenOptions::new()
+                    .append(true)
+                    .open(path)
+                    .with_context(|| format!("{}", path.display()))?;
+                Ok(Some(BufWriter::new(f)))
+            };
+        let t_of = |line: &str| line.split(',').next().and_then(|v| v.parse::<f64>().ok());
+        let mut out = Self::create_dirs(dir, false)?;
+        out.series.file = keep_lines(&dir.join("series.csv"), &|i, _| (i as u64) <= row)?;
+        out.jet.file = keep_lines(&dir.join("jet.csv"), &|_, l| t_of(l).is_some_and(|tl| tl <= t))?;
+        if write_snapshots {
+            let sdir = dir.join("snapshots");
+            let index = fs::read_to_string(sdir.join("index.csv")).unwrap_or_default();
+            let entries: Vec<(String, f64)> = index
+                .lines()
+                .skip(1)
+                .filter_map(|l| {
+                    let (file, tl) = l.split_once(',')?;
+                    let tl: f64 = tl.parse().ok()?;
+                    (tl <= t).then(|| (file.replace(".csv", ".vtp"), tl))
+                })
+                .collect();
+            remove_numbered(&sdir, entries.len() as u64, &[".csv", ".vtp"])?;
+            out.snapshots = Some(SnapshotSeries::reopen(sdir, entries)?);
+        }
+        remove_numbered(&dir.join("states"), row + 1, &[".state"])?;
+        Ok(out)
     }
 
     /// The output folder.
@@ -210,6 +269,13 @@ impl OutputDir {
         self.jet.append(rows)
     }
 
+    /// Writes the state at series row `row` as `states/NNNNNN.state`.
+    pub fn write_state(&self, row: u64, state: &StateRef) -> Result<()> {
+        let sdir = self.dir.join("states");
+        fs::create_dir_all(&sdir).with_context(|| format!("creating {}", sdir.display()))?;
+        write_state(&sdir.join(format!("{row:06}.state")), state)
+    }
+
     /// Writes `summary.json` (pretty JSON; non-finite floats become `null`). The file is
     /// written aside and renamed, so a reader never sees half of it.
     pub fn write_summary(&self, s: &Summary) -> Result<()> {
@@ -245,7 +311,42 @@ impl<R> Table<R> {
     }
 }
 
+/// Removes `dir/NNNNNN.ext` for every NNNNNN >= `from` and each ext.
+fn remove_numbered(dir: &Path, from: u64, exts: &[&str]) -> Result<()> {
+    let Ok(entries) = fs::read_dir(dir) else { return Ok(()) };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if exts.iter().any(|x| numbered(&name, x)) && number_of(&name).is_some_and(|n| n >= from) {
+            fs::remove_file(e.path()).with_context(|| format!("removing {}", e.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
 impl SnapshotSeries {
+    /// The series in `dir` holding `entries` (vtp name, t) so far: index.csv and the
+    /// collection rewritten to list them, index.csv open to append.
+    fn reopen(dir: PathBuf, entries: Vec<(String, f64)>) -> Result<Self> {
+        let index_path = dir.join("index.csv");
+        write_file(&index_path, |w| {
+            writeln!(w, "{INDEX_HEADER}")?;
+            for (vtp, t) in &entries {
+                write!(w, "{},", vtp.replace(".vtp", ".csv"))?;
+                write_f64(w, *t)?;
+                writeln!(w)?;
+            }
+            Ok(())
+        })?;
+        let index = fs::OpenOptions::new()
+            .append(true)
+            .open(&index_path)
+            .map(BufWriter::new)
+            .with_context(|| format!("{}", index_path.display()))?;
+        let series = SnapshotSeries { dir, index, entries };
+        series.write_pvd()?;
+        Ok(series)
+    }
+
     /// Rewrites `snapshots.pvd` (aside, then renamed) listing every snapshot so far.
     fn write_pvd(&self) -> Result<()> {
         write_file_atomic(&self.dir.join("snapshots.pvd"), |w| vtk::write_pvd(w, &self.entries))

@@ -71,7 +71,7 @@ impl Scene {
 /// The check of a jet set-point, the one scene validation, the solver's controls and the
 /// window's worker apply: a velocity finite and > 0, a position finite and taken into the
 /// range of the slot's centre along its side ([`Scene::jet_position_range`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct JetLimits {
     /// `[lo, hi]`: the range of the slot's centre (m).
     pub position: [f64; 2],
@@ -108,7 +108,7 @@ impl JetLimits {
 /// peak exit speed at its mean velocity, the sqrt(g H) term only under a free surface (H the
 /// [`Scene::depth`]). Evaluated at the jet's set-point, so a faster jet keeps the rule's Mach
 /// number 1 / mach_factor.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct SoundSpeedRule {
     pub u_ref: f64,
     pub mach_factor: f64,

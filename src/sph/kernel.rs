@@ -13,7 +13,7 @@
 use std::f64::consts::PI;
 
 /// Wendland C2 kernel of smoothing length `h` (support radius 2h).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Kernel {
     h: f64,
     inv_h: f64,

@@ -7,7 +7,7 @@ use super::snapshot::Kind;
 use crate::scene::DensityDiffusion;
 
 /// The viscous term, a pluggable choice (after TrixiParticles' viscosity types).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum Viscosity {
     /// Monaghan's artificial viscosity, coefficient alpha h c0:
     /// ```text
@@ -55,7 +55,7 @@ impl Viscosity {
 }
 
 /// The constants of the right-hand side, fixed for a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Model {
     pub kernel: Kernel,
     pub rho0: f64,

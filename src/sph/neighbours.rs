@@ -10,7 +10,7 @@
 const LIST_BLOCK: usize = 1024;
 
 /// One axis of the grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Axis {
     /// Lower edge of the grid (m).
     pub min: f64,
@@ -134,7 +134,7 @@ impl Axis {
 /// than 2h now was closer than `2h + skin` when sorted as long as neither moved more than
 /// skin / 2.
 /// The solver sorts once a step and bounds the step's displacement by that.
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct CellGrid {
     pub ax: Axis,
     pub ay: Axis,
@@ -142,7 +142,9 @@ pub struct CellGrid {
     cell: Vec<u32>,
     order: Vec<u32>,
     // Scratch of `sort`, kept so the step loop does not allocate.
+    #[serde(skip)]
     unsorted: Vec<u32>,
+    #[serde(skip)]
     fill: Vec<u32>,
     /// Neighbour lists, one buffer per block of `LIST_BLOCK` particles (kept between steps):
     /// particle a's candidates end at `list_end[a]` in its block's buffer and start where the

@@ -4,7 +4,7 @@
 use super::snapshot::{Kind, Snapshot};
 
 /// Every particle of a simulation, fluid and wall alike (walls take part in the fluid's sums).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct Particles {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
@@ -26,7 +26,7 @@ pub struct Particles {
 }
 
 /// One particle's initial values, for building a [`Particles`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct ParticleInit {
     pub x: f64,
     pub y: f64,
@@ -155,7 +155,7 @@ impl Particles {
 }
 
 /// Buffers for [`Particles::permute`], one per field type.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct PermuteScratch {
     f64s: Vec<f64>,
     kinds: Vec<Kind>,

@@ -1,7 +1,7 @@
 //! A copy of the particle state at one instant, for writers, renderers and diagnostics.
 
 /// What a particle is. The order is the one used in outputs (`kind` column).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Kind {
     /// Integrated by the fluid equations.
@@ -28,7 +28,7 @@ impl Kind {
 
 /// All particles at time `t`, as parallel arrays (struct of arrays), in a stable order
 /// (sorted by `id`), so consecutive snapshots line up row by row.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default, PartialEq)]
 pub struct Snapshot {
     /// Simulated time (s).
     pub t: f64,

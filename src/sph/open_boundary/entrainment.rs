@@ -10,7 +10,7 @@ use super::Zone;
 /// box, and its entrainment flow builds up behind it. Imposed at once, it would set the whole
 /// box moving impulsively, a pressure wave rho0 c0 u several times the background pressure
 /// (measurements: docs/notes/2026-12-21-open-boundaries.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct EntrainmentSet {
     pub k: f64,
     pub ramp: f64,
@@ -31,7 +31,7 @@ pub struct EntrainmentSet {
 /// ```
 /// towards the axis, and back towards the wall beside it (along the wall, only towards the
 /// slot). Its pressure is p_ambient - rho |u|^2 / 2.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Entrainment {
     pub centre: [f64; 2],
     pub direction: [f64; 2],

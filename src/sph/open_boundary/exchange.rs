@@ -37,7 +37,7 @@ pub fn inflow_particle(z: &Zone, x: f64, y: f64, t: f64, dx: f64, imposed: &Impo
 /// fluid: in when a buffer particle turns fluid (an inflow particle crossing its inlet, or an
 /// outflow particle flowing back), out when a fluid particle crosses an open side (into an
 /// outflow strip, or lost elsewhere), so that fluid mass = initial + in - out exactly.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Exchange {
     pub mass_in: f64,
     /// The part of `mass_in` that came through the nozzle.

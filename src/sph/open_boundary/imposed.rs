@@ -5,7 +5,7 @@ use crate::sph::model::density;
 /// The imposed pressure and density at height y: hydrostatic under a free surface at `level`,
 /// p = rho0 c0^2 (exp(g (level - y) / c0^2) - 1) (the initial state's profile), ambient (0)
 /// above it or without one; the density from the equation of state.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct ImposedPressure {
     pub rho0: f64,
     pub c0: f64,

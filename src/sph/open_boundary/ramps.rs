@@ -8,7 +8,7 @@ use super::Zone;
 /// fluid leaving its old lanes (a suction of rho0 c0 U, 20 times the jet's dynamic pressure,
 /// drawing the fluid back through the wall) and start the new ones impulsively (a density
 /// jump U / c0 = 10 %, the stability bound).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct LaneRamp {
     pub span: [f64; 2],
     pub t0: f64,

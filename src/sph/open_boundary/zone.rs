@@ -5,7 +5,7 @@ use crate::scene::{Edge, Profile, Scene};
 use crate::sph::snapshot::Kind;
 
 /// What a zone does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ZoneKind {
     /// Imposed velocity in; its particles are `Kind::Inflow`.
     Inflow,
@@ -18,7 +18,7 @@ pub enum ZoneKind {
 }
 
 /// One zone, in its side's frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Zone {
     pub kind: ZoneKind,
     pub edge: Edge,
@@ -204,7 +204,7 @@ fn corner_span(scene: &Scene, edge: Edge, extent: [f64; 2], depth: f64) -> [f64;
 }
 
 /// An open side of the domain, in its frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Side {
     pub edge: Edge,
     pub origin: [f64; 2],

@@ -99,7 +99,7 @@ impl Solver {
 /// gives them at sound speed c0 (the artificial viscosity and the density diffusion scale with
 /// h c0) and jet velocity U (the background pressure, a fraction of the jet's dynamic pressure,
 /// scales with (U / U_scene)^2).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub(super) struct ModelRule {
     /// The scene's sound-speed rule, which c0 follows as the jet's set-point changes.
     pub(super) sound: SoundSpeedRule,

@@ -22,7 +22,7 @@ use crate::scene::{Block, Integrator, Side};
 pub use checks::{Instability, MAX_DENSITY_ERROR, MIN_FLUID_SHARE};
 
 /// Totals over the fluid, for series.csv and the summary.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Totals {
     pub n_fluid: usize,
     pub mass: f64,
@@ -32,7 +32,7 @@ pub struct Totals {
 }
 
 /// Counters of the work done, for throughput figures.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Work {
     /// Fluid particles times right-hand-side evaluations (a Verlet step is one: one momentum
     /// and one continuity sum).
@@ -80,7 +80,7 @@ impl Work {
 }
 
 /// Where a jet issues from its nozzle.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct JetExit {
     /// Centre of the exit (m).
     pub centre: [f64; 2],
@@ -90,7 +90,9 @@ pub struct JetExit {
     pub width: f64,
 }
 
-/// A running simulation.
+/// A running simulation. Serialised whole (less its scratch) as a saved state
+/// (output::state): a restored solver steps on bit for bit as the one saved would have.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Solver {
     pub parts: Particles,
     model: Model,
@@ -121,14 +123,22 @@ pub struct Solver {
     wall_contacts: u64,
     work: Work,
     // Scratch, reused every step.
+    #[serde(skip)]
     aux: Vec<[f64; 4]>,
     /// Verlet: the walls' extrapolated [p, rho, u, v] of the step.
+    #[serde(skip)]
     wall_state: Vec<[f64; 4]>,
+    #[serde(skip)]
     vol: Vec<f64>,
+    #[serde(skip)]
     rates: Vec<[f64; 3]>,
+    #[serde(skip)]
     s0: Vec<State>,
+    #[serde(skip)]
     acc: Vec<State>,
+    #[serde(skip)]
     scratch: PermuteScratch,
+    #[serde(skip)]
     shift: Vec<[f64; 2]>,
     shifting: bool,
     /// Verlet: whether `parts.drho` holds the last continuity sum, and that step's largest |a|.

@@ -11,7 +11,7 @@ use crate::sph::particles::ParticleInit;
 use crate::sph::snapshot::Kind;
 
 /// The nozzle's side, slot and schedule, read from the scene once.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub(super) struct JetSetup {
     /// What the nozzle's side is, and where its lattice starts along it (its extent's start).
     side: Side,
