@@ -197,7 +197,17 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
 /// `--restart FILE`: continues the saved run, headless, into its own folder or `--out`.
 fn restart(file: &std::path::Path, cli: &Cli) -> Result<ExitCode, String> {
     if !cli.no_window {
-        return Err("--restart: continues a headless run: add --no-window".into());
+        // The window opens on the state; its sliders change the jet.
+        if !cli.set.is_empty() || cli.t_end.is_some() {
+            return Err("--restart in the window: --set and --t-end apply to headless restarts (add --no-window); the window's sliders change the jet".into());
+        }
+        let r = jetsph::restart::prepare(file, &[])?;
+        let loaded = scene::Loaded {
+            origin: file.display().to_string(),
+            toml: r.state.scene_toml.clone(),
+            scene: r.scene,
+        };
+        return open_window(loaded, cli);
     }
     if cli.frames.is_some() {
         return Err("--restart: --frames is not available on a restarted run".into());
@@ -211,7 +221,10 @@ fn restart(file: &std::path::Path, cli: &Cli) -> Result<ExitCode, String> {
         (Some(o), _) => o.clone(),
         (None, Some(h)) => h.clone(),
         (None, None) => {
-            return Err(format!("--restart {}: not in a run's states/ folder: add --out DIR", file.display()));
+            return Err(format!(
+                "--restart {}: not in a run's states/ folder: add --out DIR",
+                file.display()
+            ));
         }
     };
     let own = r.home.as_ref().is_some_and(|h| same_folder(h, &out));
@@ -294,8 +307,13 @@ fn interrupt_on_signals() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool
 /// The live window (feature `gui`).
 #[cfg(feature = "gui")]
 fn open_window(loaded: scene::Loaded, cli: &Cli) -> Result<ExitCode, String> {
-    let opts =
-        jetsph::gui::Options { size: cli.size, field: cli.field, range: cli.range, threads: cli.threads };
+    let opts = jetsph::gui::Options {
+        size: cli.size,
+        field: cli.field,
+        range: cli.range,
+        threads: cli.threads,
+        state: cli.restart.clone(),
+    };
     jetsph::gui::run(loaded, opts)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -177,3 +177,51 @@ fn jet_commands_and_the_saved_scene_replays_the_session() {
     assert_eq!(a.p, b.p);
     assert_eq!(a.tracer, b.tracer);
 }
+
+/// A state saved from the window loads back to the same particles; a run ahead from it
+/// reaches its target at full speed, publishing a frame at most every quarter second, then
+/// stays paused; a damaged file is a message, not a crash.
+#[test]
+fn saved_state_loads_back_and_runs_ahead() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("jet.state");
+    let opts = Options { paused: true, ..Options::default() };
+    let app = SolverThread::spawn(small_jet(), opts).unwrap();
+    step_until(&app, |f| f.stats.steps >= 20);
+    app.send(Command::SaveState(path.clone()));
+    // The frame published with the message is the state saved.
+    let saved = app.wait_for(WAIT, |f| f.message.is_some()).expect("a frame after saving");
+    assert!(saved.message.as_deref().is_some_and(|m| m.contains("saved the state")), "{:?}", saved.message);
+    step_until(&app, |f| f.stats.steps >= 30);
+
+    app.send(Command::LoadState(path.clone()));
+    let loaded = app.wait_for(WAIT, |f| f.generation == 1).expect("the loaded state");
+    assert_eq!(loaded.status, Status::Paused);
+    assert_eq!(loaded.stats.steps, saved.stats.steps);
+    assert_eq!(loaded.snapshot.x, saved.snapshot.x);
+    assert_eq!(loaded.snapshot.p, saved.snapshot.p);
+
+    let target = loaded.stats.t + 0.05;
+    let start = std::time::Instant::now();
+    app.send(Command::RunAhead(target));
+    let frames = std::cell::Cell::new(0);
+    let done = app
+        .wait_for(WAIT, |f| {
+            frames.set(frames.get() + 1);
+            f.ahead.is_none() && f.stats.t >= target - 1e-12
+        })
+        .expect("reaches the target");
+    let frames = frames.get();
+    let wall = start.elapsed().as_secs_f64();
+    assert_eq!(done.status, Status::Paused);
+    assert!(frames as f64 <= 4.0 * wall + 3.0, "{frames} frames in {wall:.2} s");
+    eprintln!("run ahead {:.3} s of simulated time in {wall:.2} s, {frames} frames", 0.05);
+
+    std::fs::write(&path, b"not a state").unwrap();
+    app.send(Command::LoadState(path.clone()));
+    let f = app
+        .wait_for(WAIT, |f| f.message.as_deref().is_some_and(|m| !m.contains("loaded")))
+        .expect("a frame with the message");
+    assert!(f.message.as_deref().is_some_and(|m| m.contains("not a jetsph state file")), "{:?}", f.message);
+    assert_eq!(f.generation, 1, "nothing loaded");
+}

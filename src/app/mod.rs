@@ -39,6 +39,14 @@ pub enum Command {
     SetJetVelocity(f64),
     /// Move the nozzle's slot centre along its side (m), from the end of the next step on.
     MoveNozzle(f64),
+    /// Save the solver's whole state to this file (output::state; `jetsph --restart FILE`
+    /// continues it headless or in the window); the frame's message says where.
+    SaveState(std::path::PathBuf),
+    /// Continue from a saved state instead (its scene with it), keeping the paused state.
+    LoadState(std::path::PathBuf),
+    /// Step at full speed, publishing a frame only every quarter second, until this
+    /// simulated time (or an instability); then go on as before.
+    RunAhead(f64),
     /// Reply with the scene as it would replay this session: the changes made so far as its
     /// jet schedule, its end time the next output time (a headless run of it ends where the
     /// session is when stepped on to that time).
@@ -93,8 +101,10 @@ pub struct Frame {
     /// The scene's name and smoothing length (m).
     pub scene_name: String,
     pub h: f64,
-    /// The last refused command (a set-point out of range), one line.
+    /// The last command's word, one line: a refused set-point, where a state was saved.
     pub message: Option<String>,
+    /// The time a run-ahead is stepping to, while it does.
+    pub ahead: Option<f64>,
 }
 
 /// How the thread runs.
@@ -252,6 +262,10 @@ struct Worker {
     pending: Vec<JetChange>,
     applied: Vec<JetChange>,
     message: Option<String>,
+    /// The fluid mass at the run's t = 0 (kg/m), which a saved state keeps for its books.
+    mass_initial: f64,
+    /// The target of a run-ahead in progress.
+    ahead: Option<f64>,
 }
 
 impl Worker {
@@ -263,8 +277,11 @@ impl Worker {
         commands: Receiver<Command>,
     ) -> Self {
         let now = Instant::now();
+        let run = Run::new(scene);
         Worker {
-            run: Run::new(scene),
+            mass_initial: run.solver().totals().mass,
+            ahead: None,
+            run,
             pending: Vec::new(),
             applied: Vec::new(),
             message: None,
@@ -285,8 +302,10 @@ impl Worker {
         self.publish();
         loop {
             // Block for commands only when there is nothing to step (or pacing says wait).
-            let wait = match self.status {
-                Status::Running => self.pace_wait(),
+            let wait = match (&self.status, self.ahead) {
+                (Status::Unstable(_), _) => Some(Duration::MAX),
+                (_, Some(_)) => None,
+                (Status::Running, None) => self.pace_wait(),
                 _ => Some(Duration::MAX),
             };
             let cmd = match wait {
@@ -314,7 +333,17 @@ impl Worker {
                 }
                 continue;
             }
-            if self.status == Status::Running && self.pace_wait().is_none() {
+            if let Some(target) = self.ahead {
+                self.step();
+                let unstable = matches!(self.status, Status::Unstable(_));
+                if unstable || self.run.solver().time() >= target - 1e-12 {
+                    self.ahead = None;
+                    self.restart_clocks();
+                    self.publish();
+                } else if self.last_publish.elapsed() >= Duration::from_millis(250) {
+                    self.publish();
+                }
+            } else if self.status == Status::Running && self.pace_wait().is_none() {
                 self.step();
                 if self.last_publish.elapsed() >= self.opts.publish_every {
                     self.publish();
@@ -366,6 +395,21 @@ impl Worker {
             Command::MoveNozzle(p) => self.queue(JetChange { t: 0.0, velocity: None, position: Some(p) }),
             Command::SaveScene(reply) => {
                 let _ = reply.send(self.saved_scene());
+            }
+            Command::SaveState(path) => self.message = Some(self.save_state(&path)),
+            Command::LoadState(path) => match crate::restart::prepare(&path, &[]) {
+                Ok(r) => {
+                    let (name, t) = (r.scene.name.clone(), r.state.solver.time());
+                    self.mass_initial = r.state.mass_initial;
+                    self.reset_to(Run::resumed(r.scene, r.state.solver, r.state.next_output));
+                    self.message = Some(format!("loaded {name} at t = {t:.4} s from {}", path.display()));
+                }
+                Err(e) => self.message = Some(e),
+            },
+            Command::RunAhead(t) => {
+                if t > self.run.solver().time() && !matches!(self.status, Status::Unstable(_)) {
+                    self.ahead = Some(t);
+                }
             }
         }
         self.publish();
@@ -451,9 +495,39 @@ impl Worker {
         s
     }
 
+    /// Writes the state to `path`: the line saying where, or what failed.
+    fn save_state(&self, path: &std::path::Path) -> String {
+        let scene_toml = match toml::to_string(self.run.scene()) {
+            Ok(t) => t,
+            Err(e) => return format!("save state: cannot write the scene: {e}"),
+        };
+        let k = self.run.next_output_index();
+        let state = crate::output::StateRef {
+            scene_toml: &scene_toml,
+            row: k - 1,
+            next_output: k,
+            mass_initial: self.mass_initial,
+            solver: self.run.solver(),
+        };
+        match crate::output::write_state(path, &state) {
+            Ok(()) => {
+                format!("saved the state at t = {:.4} s to {}", self.run.solver().time(), path.display())
+            }
+            Err(e) => format!("save state: {e:#}"),
+        }
+    }
+
     /// Starts `scene` from t = 0.
     fn rebuild(&mut self, scene: Scene) {
-        self.run = Run::new(scene);
+        let run = Run::new(scene);
+        self.mass_initial = run.solver().totals().mass;
+        self.reset_to(run);
+    }
+
+    /// Goes on with `run` (a new scene, or a loaded state): no changes pending or recorded.
+    fn reset_to(&mut self, run: Run) {
+        self.run = run;
+        self.ahead = None;
         self.pending.clear();
         self.applied.clear();
         self.message = None;
@@ -529,6 +603,7 @@ impl Worker {
             scene_name: self.run.scene().name.clone(),
             h: self.run.solver().h(),
             message: self.message.clone(),
+            ahead: self.ahead,
         };
         if let Err(TrySendError::Full(frame)) = self.frames.try_send(frame) {
             // Drop the stale frame; only this thread sends, so the slot is then free.

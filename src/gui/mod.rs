@@ -29,6 +29,8 @@ pub struct Options {
     pub range: Option<(f64, f64)>,
     /// Solver threads (default: all cores but one, at least one).
     pub threads: Option<usize>,
+    /// A saved state to open on (its scene is `loaded`'s).
+    pub state: Option<std::path::PathBuf>,
 }
 
 /// Opens the window on `loaded` and runs until it is closed. Errors (no display, no graphics
@@ -44,6 +46,9 @@ pub fn run(loaded: Loaded, opts: Options) -> Result<(), String> {
         AppOptions { field: opts.field, threads: Some(threads), background: true, ..AppOptions::default() };
     let solver = SolverThread::spawn(loaded.scene.clone(), app_opts)
         .map_err(|e| format!("cannot start the solver thread: {e}"))?;
+    if let Some(path) = &opts.state {
+        solver.send(Command::LoadState(path.clone()));
+    }
     let mut app = App {
         panel: Panel::new(&loaded, &opts),
         solver,
@@ -312,6 +317,15 @@ impl ApplicationHandler for App {
                 gfx.config.height = size.height.max(1);
                 gfx.surface.configure(&gfx.gpu.device, &gfx.config);
                 gfx.window.request_redraw();
+            }
+            WindowEvent::DroppedFile(path) => {
+                let mut actions = Vec::new();
+                self.panel.open_file(&path, &mut actions);
+                for a in actions {
+                    if let Action::Send(c) = a {
+                        self.solver.send(c);
+                    }
+                }
             }
             WindowEvent::RedrawRequested => {
                 self.redraw(el);

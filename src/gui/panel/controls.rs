@@ -89,7 +89,10 @@ impl Panel {
         }
 
         ui.separator();
-        self.jet_controls(ui, frame, actions);
+        self.jet_controls(ui, actions);
+
+        ui.separator();
+        self.state_controls(ui, frame, actions);
 
         ui.separator();
         ui.horizontal(|ui| {

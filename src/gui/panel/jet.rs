@@ -2,22 +2,15 @@
 
 use std::path::PathBuf;
 
-use egui::Color32;
-
 use super::{Action, Panel};
-use crate::app::{Command, Frame};
+use crate::app::Command;
 
 impl Panel {
     /// The jet velocity and nozzle position sliders, and Save scene. A slider sends one change
     /// when it is let go (or clicked, or a value typed), not one at every position a drag
     /// passes: each change blends in over half a second of simulated time, and a nozzle moved
     /// through many positions would open a slot at each.
-    pub(super) fn jet_controls(
-        &mut self,
-        ui: &mut egui::Ui,
-        frame: Option<&Frame>,
-        actions: &mut Vec<Action>,
-    ) {
+    pub(super) fn jet_controls(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
         ui.label("Jet");
         self.pixels_per_point = ui.ctx().pixels_per_point();
         let (Some(jet), Some(v), Some(p)) =
@@ -48,9 +41,6 @@ impl Panel {
                 self.sent[1] = Some(*p);
                 self.changes_sent += 1;
             }
-        }
-        if let Some(m) = frame.and_then(|f| f.message.as_ref()) {
-            ui.colored_label(Color32::from_rgb(255, 180, 90), m);
         }
         ui.horizontal(|ui| {
             if ui

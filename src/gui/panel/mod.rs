@@ -9,6 +9,7 @@ mod charts;
 mod controls;
 mod jet;
 mod readout;
+mod state;
 mod view;
 
 use super::Options;
@@ -73,6 +74,11 @@ pub(crate) struct Panel {
     save_path: String,
     /// A scene asked of the solver thread, to be written to `save_path` when it comes.
     saving: Option<crossbeam_channel::Receiver<Scene>>,
+    /// The state file of Save state and Load state.
+    state_path: String,
+    /// Run ahead's target time (s), and the time a run-ahead in progress started from.
+    ahead_to: f64,
+    ahead_from: Option<f64>,
 }
 
 impl Panel {
@@ -115,6 +121,9 @@ impl Panel {
             pixels_per_point: 1.0,
             save_path: "jetsph-session.toml".into(),
             saving: None,
+            state_path: format!("jetsph-{}.state", loaded.scene.name),
+            ahead_to: 0.0,
+            ahead_from: None,
         }
     }
 
