@@ -225,3 +225,17 @@ fn saved_state_loads_back_and_runs_ahead() {
     assert!(f.message.as_deref().is_some_and(|m| m.contains("not a jetsph state file")), "{:?}", f.message);
     assert_eq!(f.generation, 1, "nothing loaded");
 }
+
+/// SaveAt writes the state once the run reaches its time, and says so (the developed state's
+/// cache, which the window opens on next time).
+#[test]
+fn a_state_is_saved_when_the_run_reaches_its_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("cache").join("developed.state");
+    let app = SolverThread::spawn(small_jet(), Options { paused: true, ..Options::default() }).unwrap();
+    app.send(Command::SaveAt(0.02, path.clone()));
+    let f = step_until(&app, |f| f.message.as_deref().is_some_and(|m| m.contains("is cached in")));
+    assert!(f.stats.t >= 0.02, "{}", f.stats.t);
+    let state = jetsph::output::read_state(&path).expect("a state file");
+    assert!(state.solver.time() >= 0.02 && state.solver.time() < 0.02 + 0.01);
+}

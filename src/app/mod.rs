@@ -8,6 +8,8 @@
 //! a schedule entry ends a headless step), so the scene saved with the changes as its
 //! schedule replays the session bit for bit.
 
+pub mod developed;
+
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -47,6 +49,9 @@ pub enum Command {
     /// Step at full speed, publishing a frame only every quarter second, until this
     /// simulated time (or an instability); then go on as before.
     RunAhead(f64),
+    /// Save the state to this file when the run first reaches this time (the developed
+    /// state's cache, see [`developed`]).
+    SaveAt(f64, std::path::PathBuf),
     /// Reply with the scene as it would replay this session: the changes made so far as its
     /// jet schedule, its end time the next output time (a headless run of it ends where the
     /// session is when stepped on to that time).
@@ -266,6 +271,8 @@ struct Worker {
     mass_initial: f64,
     /// The target of a run-ahead in progress.
     ahead: Option<f64>,
+    /// A state to save when the run reaches a time.
+    save_at: Option<(f64, std::path::PathBuf)>,
 }
 
 impl Worker {
@@ -281,6 +288,7 @@ impl Worker {
         Worker {
             mass_initial: run.solver().totals().mass,
             ahead: None,
+            save_at: None,
             run,
             pending: Vec::new(),
             applied: Vec::new(),
@@ -406,6 +414,7 @@ impl Worker {
                 }
                 Err(e) => self.message = Some(e),
             },
+            Command::SaveAt(t, path) => self.save_at = Some((t, path)),
             Command::RunAhead(t) => {
                 if t > self.run.solver().time() && !matches!(self.status, Status::Unstable(_)) {
                     self.ahead = Some(t);
@@ -528,6 +537,7 @@ impl Worker {
     fn reset_to(&mut self, run: Run) {
         self.run = run;
         self.ahead = None;
+        self.save_at = None;
         self.pending.clear();
         self.applied.clear();
         self.message = None;
@@ -554,6 +564,20 @@ impl Worker {
             self.rates = (0.0, 0.0);
             self.publish();
             return;
+        }
+        if let Some((t, path)) = self.save_at.take_if(|(t, _)| self.run.solver().time() >= *t - 1e-12) {
+            if let Some(dir) = path.parent() {
+                let _ = std::fs::create_dir_all(dir);
+            }
+            let said = self.save_state(&path);
+            self.message = Some(if said.starts_with("saved") {
+                format!(
+                    "the developed state (t = {t} s) is cached in {}: the window opens there next time",
+                    path.display()
+                )
+            } else {
+                said
+            });
         }
         let (t0, s0, sim0) = self.rate_from;
         let wall = t0.elapsed().as_secs_f64();

@@ -46,18 +46,24 @@ pub fn run(loaded: Loaded, opts: Options) -> Result<(), String> {
         AppOptions { field: opts.field, threads: Some(threads), background: true, ..AppOptions::default() };
     let solver = SolverThread::spawn(loaded.scene.clone(), app_opts)
         .map_err(|e| format!("cannot start the solver thread: {e}"))?;
-    if let Some(path) = &opts.state {
-        solver.send(Command::LoadState(path.clone()));
+    let mut panel = Panel::new(&loaded, &opts);
+    match &opts.state {
+        Some(path) => solver.send(Command::LoadState(path.clone())),
+        None => {
+            // A built-in jet opens developed where its state is cached, else caches it.
+            let mut actions = Vec::new();
+            if let Some(line) = panel.developed(&loaded.scene, false, &mut actions) {
+                eprintln!("jetsph: {line}");
+            }
+            for a in actions {
+                if let Action::Send(c) = a {
+                    solver.send(c);
+                }
+            }
+        }
     }
-    let mut app = App {
-        panel: Panel::new(&loaded, &opts),
-        solver,
-        gfx: None,
-        ctx: egui::Context::default(),
-        frame: None,
-        error: None,
-        opts,
-    };
+    let mut app =
+        App { panel, solver, gfx: None, ctx: egui::Context::default(), frame: None, error: None, opts };
     event_loop.run_app(&mut app).map_err(|e| format!("window: {e}"))?;
     match app.error {
         Some(e) => Err(e),

@@ -12,7 +12,7 @@ mod overrides;
 pub mod schema;
 mod validate;
 
-pub use builtin::{BUILTIN, DEFAULT_CASE, builtin_list, builtin_names};
+pub use builtin::{BUILTIN, DEFAULT_CASE, builtin_list, builtin_names, builtin_text};
 pub use derived::{JetLimits, SoundSpeedRule};
 pub use error::SceneError;
 pub use overrides::Override;

@@ -346,6 +346,10 @@ pub struct Time {
     /// Courant number of the acoustic limit dt <= cfl h / (c0 + max|v|); default per integrator.
     #[serde(default)]
     pub cfl: Option<f64>,
+    /// The time by which the flow has developed (s; the jet risen and spread): the window
+    /// opens a built-in scene on its state there, computed once and kept in the user's cache.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub developed: Option<f64>,
 }
 
 /// Explicit time integrators.

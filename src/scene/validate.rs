@@ -276,6 +276,11 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
             ),
         )?;
     }
+    if let Some(td) = t.developed
+        && !positive(td)
+    {
+        bad("time.developed", format!("must be > 0 s (got {td})"))?;
+    }
     let every = scene.output.every;
     if !(every.is_finite() && every >= 0.0) {
         bad("output.every", format!("must be >= 0, 0 meaning t_end / 20 (got {every})"))?;

@@ -58,7 +58,9 @@ impl Panel {
             match scene::load(&name, &[]) {
                 Ok(l) => {
                     self.set_scene(l.scene.clone(), name);
-                    actions.push(Action::Send(Command::LoadScene(Box::new(l.scene))));
+                    if let Some(line) = self.developed(&l.scene, true, actions) {
+                        self.message = Some(line);
+                    }
                 }
                 Err(e) => self.message = Some(e.to_string()),
             }

@@ -66,6 +66,46 @@ impl Panel {
         }
     }
 
+    /// Where `scene` has a developed state (app::developed): opens it if cached, else asks the
+    /// solver thread to cache it when the run gets there; `load` also starts the scene (a
+    /// scene picked, not yet running). Returns a line saying which, with the cache's path.
+    pub(crate) fn developed(
+        &mut self,
+        scene: &scene::Scene,
+        load: bool,
+        actions: &mut Vec<Action>,
+    ) -> Option<String> {
+        let Some((td, path)) = crate::app::developed::developed_state(scene) else {
+            if load {
+                actions.push(Action::Send(Command::LoadScene(Box::new(scene.clone()))));
+            }
+            return None;
+        };
+        if path.is_file() {
+            match crate::restart::prepare(&path, &[]) {
+                Ok(_) => {
+                    actions.push(Action::Send(Command::LoadState(path.clone())));
+                    return Some(format!(
+                        "opening {} at its developed state, t = {td} s ({})",
+                        scene.name,
+                        path.display()
+                    ));
+                }
+                // A cache from another build that no longer reads: made again below.
+                Err(e) => self.message = Some(e),
+            }
+        }
+        if load {
+            actions.push(Action::Send(Command::LoadScene(Box::new(scene.clone()))));
+        }
+        actions.push(Action::Send(Command::SaveAt(td, path.clone())));
+        Some(format!(
+            "{} starts at t = 0; its developed state (t = {td} s) will be cached in {} for next time",
+            scene.name,
+            path.display()
+        ))
+    }
+
     /// Opens a state (`.state`) or scene (`.toml`) file: the window continues from the state,
     /// or starts the scene. A file that cannot be read is a message.
     pub(crate) fn open_file(&mut self, path: &Path, actions: &mut Vec<Action>) {
