@@ -90,9 +90,15 @@ fn run_from(
         } else {
             String::new()
         };
+        // A restart has only the rest of the run to go.
+        let t_from = state.as_ref().map_or(0.0, |s| s.solver.time());
+        let share = ((scene.time.t_end - t_from) / scene.time.t_end).clamp(0.0, 1.0);
         eprintln!(
             "{}: about {:.2e} steps of {:.2e} s to t = {} s{size}",
-            scene.name, e.steps, e.dt, scene.time.t_end
+            scene.name,
+            e.steps * share,
+            e.dt,
+            scene.time.t_end
         );
     }
     let start = Instant::now();
@@ -127,7 +133,7 @@ fn run_from(
     }
     observe(run.solver())?;
     let mut next_observe = observe_every;
-    let progress = Progress::new(opts.progress, scene.time.t_end);
+    let progress = Progress::new(opts.progress, scene.time.t_end, (t0, run.solver().steps()));
     let mut instability = None;
     let mut stopped = false;
     // Whether the state reached is recorded (the last step ended at an output time).
@@ -240,31 +246,60 @@ struct Progress {
     t_end: f64,
     next_line: std::cell::Cell<f64>,
     start: Instant,
+    /// Simulated time and steps at the start (a restart's are not zero).
+    from: (f64, u64),
+    /// Whether the measured estimate has been said.
+    measured: std::cell::Cell<bool>,
 }
 
 impl Progress {
-    fn new(enabled: bool, t_end: f64) -> Self {
+    fn new(enabled: bool, t_end: f64, from: (f64, u64)) -> Self {
         let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
             let b = indicatif::ProgressBar::new(1000);
             b.set_style(
-                indicatif::ProgressStyle::with_template("{bar:40} {msg} [{elapsed_precise}, eta {eta}]")
+                indicatif::ProgressStyle::with_template("{bar:40} {msg} [{elapsed_precise}]")
                     .expect("static template"),
             );
             b
         });
-        Progress { bar, enabled, t_end, next_line: 0.1.into(), start: Instant::now() }
+        let next_line = ((from.0 / t_end * 10.0).floor() + 1.0) / 10.0;
+        Progress {
+            bar,
+            enabled,
+            t_end,
+            next_line: next_line.into(),
+            start: Instant::now(),
+            from,
+            measured: false.into(),
+        }
     }
 
     fn update(&self, t: f64, steps: u64) {
         let frac = (t / self.t_end).clamp(0.0, 1.0);
+        let wall = self.start.elapsed().as_secs_f64();
+        // The wall time left at the mean rate so far (simulated seconds per wall second).
+        let (t0, steps0) = self.from;
+        let rate = (t - t0) / wall.max(1e-9);
+        let left = if rate > 0.0 { (self.t_end - t).max(0.0) / rate } else { f64::NAN };
+        if self.enabled && !self.measured.get() && wall >= 2.0 && t > t0 {
+            self.measured.set(true);
+            let line = format!(
+                "estimate: {:.0} steps/s, {rate:.3} simulated s per wall s measured: about {left:.0} s of wall time to t = {} s",
+                (steps - steps0) as f64 / wall,
+                self.t_end
+            );
+            match &self.bar {
+                Some(b) => b.println(line),
+                None => eprintln!("{line}"),
+            }
+        }
         if let Some(b) = &self.bar {
             b.set_position((frac * 1000.0) as u64);
-            b.set_message(format!("t = {t:.4} s, {steps} steps"));
+            b.set_message(format!("t = {t:.4} s, {steps} steps, {left:.0} s left"));
         } else if self.enabled && frac + 1e-12 >= self.next_line.get() {
             eprintln!(
-                "progress: {:3.0}%  t = {t:.4} s  steps = {steps}  wall = {:.1} s",
-                100.0 * frac,
-                self.start.elapsed().as_secs_f64()
+                "progress: {:3.0}%  t = {t:.4} s  steps = {steps}  wall = {wall:.1} s  left = {left:.0} s",
+                100.0 * frac
             );
             while self.next_line.get() <= frac + 1e-12 {
                 self.next_line.set(self.next_line.get() + 0.1);

@@ -152,6 +152,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if let Some(file) = &cli.restart {
         return restart(file, &cli);
     }
+    // A state file given as the scene: as --restart.
+    if let Some(case) = cli.case.as_deref().filter(|c| c.ends_with(".state")) {
+        return restart(std::path::Path::new(case), &cli);
+    }
     let case = cli.case.as_deref().unwrap_or(scene::DEFAULT_CASE);
     let mut set = cli.set.clone();
     if let Some(t) = cli.t_end {
