@@ -40,6 +40,9 @@ struct Cli {
     /// With --out: replace another run's outputs in DIR (only the files jetsph writes).
     #[arg(long)]
     overwrite: bool,
+    /// The window: start a built-in jet scene at t = 0, not at its developed state.
+    #[arg(long)]
+    from_start: bool,
     /// With --out: save the solver's whole state at each output time as DIR/states/NNNNNN.state.
     #[arg(long)]
     save_state: bool,
@@ -316,7 +319,11 @@ fn open_window(loaded: scene::Loaded, cli: &Cli) -> Result<ExitCode, String> {
         field: cli.field,
         range: cli.range,
         threads: cli.threads,
-        state: cli.restart.clone(),
+        state: cli
+            .restart
+            .clone()
+            .or_else(|| cli.case.as_ref().filter(|c| c.ends_with(".state")).map(PathBuf::from)),
+        from_start: cli.from_start,
     };
     jetsph::gui::run(loaded, opts)?;
     Ok(ExitCode::SUCCESS)

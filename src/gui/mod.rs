@@ -31,6 +31,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// A saved state to open on (its scene is `loaded`'s).
     pub state: Option<std::path::PathBuf>,
+    /// Start at t = 0 even where the scene has a developed state.
+    pub from_start: bool,
 }
 
 /// Opens the window on `loaded` and runs until it is closed. Errors (no display, no graphics
@@ -49,8 +51,9 @@ pub fn run(loaded: Loaded, opts: Options) -> Result<(), String> {
     let mut panel = Panel::new(&loaded, &opts);
     match &opts.state {
         Some(path) => solver.send(Command::LoadState(path.clone())),
+        None if opts.from_start => {}
         None => {
-            // A built-in jet opens developed where its state is cached, else caches it.
+            // A built-in jet opens developed: from its cached state, else run ahead to it once.
             let mut actions = Vec::new();
             if let Some(line) = panel.developed(&loaded.scene, false, &mut actions) {
                 eprintln!("jetsph: {line}");

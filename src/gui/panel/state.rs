@@ -66,8 +66,8 @@ impl Panel {
         }
     }
 
-    /// Where `scene` has a developed state (app::developed): opens it if cached, else asks the
-    /// solver thread to cache it when the run gets there; `load` also starts the scene (a
+    /// Where `scene` has a developed state (app::developed): opens it if cached, else runs
+    /// ahead to it at full speed once, caching it there; `load` also starts the scene (a
     /// scene picked, not yet running). Returns a line saying which, with the cache's path.
     pub(crate) fn developed(
         &mut self,
@@ -99,8 +99,9 @@ impl Panel {
             actions.push(Action::Send(Command::LoadScene(Box::new(scene.clone()))));
         }
         actions.push(Action::Send(Command::SaveAt(td, path.clone())));
+        actions.push(Action::Send(Command::RunAhead(td)));
         Some(format!(
-            "{} starts at t = 0; its developed state (t = {td} s) will be cached in {} for next time",
+            "{}: running ahead once to its developed state, t = {td} s, cached in {} for next time (--from-start: start at t = 0)",
             scene.name,
             path.display()
         ))
