@@ -11,8 +11,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use winit::application::ApplicationHandler;
-use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::event::{StartCause, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::app::{Command, Frame, Options as AppOptions, SolverThread};
@@ -20,6 +20,9 @@ use crate::render::field::Field;
 use crate::render::gpu::{Gpu, Offscreen, Renderer, Scene as DrawScene, begin_particle_pass, legend_rect};
 use crate::scene::Loaded;
 use panel::{Action, Panel};
+
+/// Time between redraws while the solver runs ahead.
+const RUN_AHEAD_REDRAW: std::time::Duration = std::time::Duration::from_millis(250);
 
 /// How the window starts.
 #[derive(Debug, Clone)]
@@ -338,11 +341,22 @@ impl ApplicationHandler for App {
             }
             WindowEvent::RedrawRequested => {
                 self.redraw(el);
-                if let Some(g) = &self.gfx {
+                // While the solver runs ahead it publishes four frames a second: drawing them
+                // as they come, not continuously, leaves the processor to the solver.
+                if self.frame.as_ref().is_some_and(|f| f.ahead.is_some()) {
+                    el.set_control_flow(ControlFlow::WaitUntil(Instant::now() + RUN_AHEAD_REDRAW));
+                } else if let Some(g) = &self.gfx {
+                    el.set_control_flow(ControlFlow::Wait);
                     g.window.request_redraw();
                 }
             }
             _ => {}
+        }
+    }
+
+    fn new_events(&mut self, _: &ActiveEventLoop, cause: StartCause) {
+        if let (StartCause::ResumeTimeReached { .. }, Some(g)) = (cause, &self.gfx) {
+            g.window.request_redraw();
         }
     }
 
