@@ -288,13 +288,14 @@ fn an_output_folder_holds_one_run() {
 }
 
 /// Ctrl+C (SIGINT) on a headless run: it stops after its step, writes summary.json with status
-/// `interrupted` and the time reached, says so in one line and exits with 130.
+/// `interrupted` and the time reached, saves the state reached (--save-state), says so in one
+/// line and exits with 130.
 #[test]
 fn an_interrupted_run_writes_its_summary_and_exits_130() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_jetsph"))
-        .args(["dam-break", "--no-window", "-q", "--threads", "1", "--out", d])
+        .args(["dam-break", "--no-window", "-q", "--threads", "1", "--out", d, "--save-state"])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -316,4 +317,9 @@ fn an_interrupted_run_writes_its_summary_and_exits_130() {
     let t = summary["sim_time"].as_f64().unwrap();
     assert!(t > 0.0 && t < 1.0, "stopped at t = {t}");
     assert!(summary["message"].as_str().unwrap().contains("interrupted at t ="));
+    // The state reached is saved, as the last state file (--save-state).
+    let last =
+        std::fs::read_dir(dir.path().join("states")).unwrap().flatten().map(|e| e.path()).max().unwrap();
+    let state = jetsph::output::read_state(&last).unwrap();
+    assert_eq!(state.solver.time(), t, "{}", last.display());
 }
