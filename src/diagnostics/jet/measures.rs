@@ -12,6 +12,9 @@ use crate::sph::{JetExit, Kind, Solver};
 /// The fraction of the exit's excess velocity U0 - Ua at which the jet's penetration is read.
 pub const PENETRATION_FRACTION: f64 = 0.5;
 
+/// The share of the penetration over which the entrainment is read (from 2 b on).
+pub const FREE_SHARE: f64 = 0.6;
+
 /// The stations, in slot widths b from the exit, of the per-station measures.
 pub const STATIONS_B: [usize; 4] = [2, 5, 10, 20];
 
@@ -34,7 +37,7 @@ pub const MEASURES: &[MeasureDef] = &[
     },
     MeasureDef {
         column: "entrainment_velocity_m_s",
-        definition: "entrainment velocity (m/s): half the least-squares slope dQ/ds of the volume flux over the stations from 2 b to 2 b short of the penetration (inflow on each side)",
+        definition: "entrainment velocity (m/s): half the least-squares slope dQ/ds of the volume flux over the stations from 2 b to 60 % of the penetration (inflow on each side)",
     },
     MeasureDef {
         column: "trajectory_angle_deg",
@@ -129,9 +132,10 @@ impl JetMeasures {
         let (penetration, at_boundary) = penetration(&centreline, u0, ua);
         let fluxes: Vec<Option<f64>> =
             (0..st.len()).map(|k| volume_flux(&self.profiles.profile(k), ua)).collect();
-        // Stations of the free jet: from 2 b to 2 b short of the penetration.
+        // Stations of the free jet: from 2 b to FREE_SHARE of the penetration, short of where
+        // a surface or wall ahead slows it (near one the axial flux falls as the jet turns).
         let free: Vec<usize> = (0..st.len())
-            .filter(|&k| st[k] >= 2.0 * b - 1e-9 && st[k] <= penetration - 2.0 * b + 1e-9)
+            .filter(|&k| st[k] >= 2.0 * b - 1e-9 && st[k] <= FREE_SHARE * penetration + 1e-9)
             .collect();
         let slope = |f: &dyn Fn(usize) -> Option<f64>, ks: &[usize]| {
             let pts: Vec<(f64, f64)> = ks.iter().filter_map(|&k| f(k).map(|v| (st[k], v))).collect();
