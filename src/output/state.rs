@@ -23,7 +23,8 @@ use crate::sph::Solver;
 
 /// The first bytes of a state file.
 pub const STATE_MAGIC: &[u8; 8] = b"JETSPHst";
-/// The layout version this build writes and reads.
+/// The layout version this build writes and reads. Raise it with any change to the fields
+/// of the solver or of what it holds (the test `layout_is_that_of_this_version` fails then).
 pub const STATE_VERSION: u32 = 1;
 const HEADER: usize = 24;
 
@@ -101,6 +102,44 @@ mod tests {
         let scene = crate::scene::load("hydrostatic", &["time.t_end=0.01".to_string()]).unwrap();
         let solver = Solver::new(&scene.scene);
         SavedState { scene_toml: scene.toml, row: 0, next_output: 1, mass_initial: 1.0, solver }
+    }
+
+    /// The field paths of a solver with every part (zones, a nozzle, lists), as serde names
+    /// them, array entries merged.
+    fn field_paths(v: &serde_json::Value, at: &str, out: &mut std::collections::BTreeSet<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let p = format!("{at}.{k}");
+                    out.insert(p.clone());
+                    field_paths(x, &p, out);
+                }
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| field_paths(x, &format!("{at}[]"), out)),
+            _ => {}
+        }
+    }
+
+    /// The solver's fields are those this STATE_VERSION was written for: a field added,
+    /// removed or renamed changes the fingerprint, and states of the old layout would be
+    /// misread, so STATE_VERSION must be raised with it (and the fingerprint updated).
+    #[test]
+    fn layout_is_that_of_this_version() {
+        let set =
+            ["domain.x=[-0.1,0.1]".to_string(), "fluid.blocks=[{x=[-0.1,0.1],y=[0.0,0.2]}]".to_string()];
+        let scene = crate::scene::load("tank-bottom-jet", &set).unwrap().scene;
+        let solver = Solver::new(&scene);
+        let mut paths = std::collections::BTreeSet::new();
+        field_paths(&serde_json::to_value(&solver).unwrap(), "", &mut paths);
+        let text: String = paths.iter().map(|p| format!("{p}\n")).collect();
+        let fingerprint = text
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+        assert_eq!(
+            (STATE_VERSION, fingerprint),
+            (1, 0x2174_212c_333e_c2e0),
+            "the solver's fields changed: raise STATE_VERSION and set the fingerprint here to {fingerprint:#x}"
+        );
     }
 
     /// Round trip; then each kind of damage is named and nothing is decoded.
