@@ -322,9 +322,11 @@ fn shifting_leaves_buffers_alone() {
 
 /// Fifty flow-through times L / U0 (50 s). Measured with the symplectic scheme (about an hour on
 /// two cores): stable to 50 s, the count 0.9959-1.0023 of its start, the level 0.9919-1.0033 H.
-/// With the Verlet default (861 s): the count 0.9969-1.0015, the level 0.9898-1.0000 H, its
-/// worst at t = 13.5 s: it fails its 1 % bound by 0.02 % of H.
-/// (measurements: docs/notes/2026-12-21-tank-long-run.md)
+/// With the Verlet default at CFL 0.5 (861 s): the count 0.9969-1.0015, the level 0.9898-1.0000
+/// H, its worst at t = 13.5 s, 0.02 % of H past its 1 % bound; at CFL 0.4 (939 s) 0.9928 H at
+/// worst. At the scene's CFL 0.45 (2026-12-22, one thread, 4394 s beside other work): the count
+/// within 0.30 %, the level 0.9921-1.0000 H (worst at t = 43.5 s), the far level 0.9825 H at
+/// worst, mass booked to 5.5e-12 kg/m. (Measurements: docs/notes/2026-12-21-tank-long-run.md, docs/notes/2026-12-22-tank-cfl.md.)
 #[test]
 #[ignore = "slow tier: 50 flow-through times, about 15 minutes"]
 fn tank_bottom_jet_fifty_flow_through_times() {
