@@ -321,5 +321,7 @@ fn an_interrupted_run_writes_its_summary_and_exits_130() {
     let last =
         std::fs::read_dir(dir.path().join("states")).unwrap().flatten().map(|e| e.path()).max().unwrap();
     let state = jetsph::output::read_state(&last).unwrap();
-    assert_eq!(state.solver.time(), t, "{}", last.display());
+    // (serde_json reads summary.json's floats to within an ulp, not always to the bit.)
+    let ts = state.solver.time();
+    assert!((ts - t).abs() <= 1e-15 * t, "{}: state at t = {ts}, summary {t}", last.display());
 }
