@@ -113,14 +113,7 @@ fn run_from(
     // Each state recorded is series row `row`, and saved as such.
     let save = |run: &Run, out: Option<&OutputDir>, row: u64| -> Result<()> {
         let Some(o) = out.filter(|_| opts.save_state) else { return Ok(()) };
-        let state = output::StateRef {
-            scene_toml: &scene_toml,
-            row,
-            next_output: run.next_output_index(),
-            mass_initial,
-            solver: run.solver(),
-        };
-        o.write_state(row, &state)
+        o.write_state(row, &run.state(&scene_toml, row, mass_initial))
     };
     // Rates count this run's own steps (a restart's solver carries the earlier ones).
     let (t0, updates0) = (run.solver().time(), run.solver().work().particle_updates);

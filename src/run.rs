@@ -59,6 +59,17 @@ impl Run {
         self.k
     }
 
+    /// The run's state to save, as series row `row` of a run whose fluid mass at t = 0 was
+    /// `mass_initial`; `scene_toml` is its scene as TOML.
+    pub fn state<'a>(
+        &'a self,
+        scene_toml: &'a str,
+        row: u64,
+        mass_initial: f64,
+    ) -> crate::output::StateRef<'a> {
+        crate::output::StateRef { scene_toml, row, next_output: self.k, mass_initial, solver: &self.solver }
+    }
+
     pub fn scene(&self) -> &Scene {
         &self.scene
     }

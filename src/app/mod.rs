@@ -510,15 +510,9 @@ impl Worker {
             Ok(t) => t,
             Err(e) => return format!("save state: cannot write the scene: {e}"),
         };
-        let k = self.run.next_output_index();
-        let state = crate::output::StateRef {
-            scene_toml: &scene_toml,
-            row: k - 1,
-            next_output: k,
-            mass_initial: self.mass_initial,
-            solver: self.run.solver(),
-        };
-        match crate::output::write_state(path, &state) {
+        // The rows passed so far number next_output_index; this state follows the last.
+        let row = self.run.next_output_index() - 1;
+        match crate::output::write_state(path, &self.run.state(&scene_toml, row, self.mass_initial)) {
             Ok(()) => {
                 format!("saved the state at t = {:.4} s to {}", self.run.solver().time(), path.display())
             }

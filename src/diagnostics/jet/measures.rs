@@ -209,6 +209,19 @@ mod tests {
         assert!(penetration(&[], 1.0, 0.0).0.is_nan());
     }
 
+    /// The per-station columns of MEASURES follow STATIONS_B in the order `finish` writes
+    /// them (u_c, b_half, q a station, after the five jet-wide measures).
+    #[test]
+    fn station_columns_follow_the_stations() {
+        for (i, k) in STATIONS_B.iter().enumerate() {
+            let at = 5 + 3 * i;
+            assert_eq!(MEASURES[at].column, format!("u_c_{k}b_m_s"));
+            assert_eq!(MEASURES[at + 1].column, format!("b_half_{k}b_m"));
+            assert_eq!(MEASURES[at + 2].column, format!("q_{k}b_m2_s"));
+        }
+        assert_eq!(MEASURES.len(), 5 + 3 * STATIONS_B.len() + 2);
+    }
+
     /// A triangle of excess velocity 1 at its peak and half-width 1 holds unit flux, the ends
     /// taken where it crosses zero between samples; the current's share is left out.
     #[test]
