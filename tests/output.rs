@@ -22,7 +22,7 @@ fn jet_run(dir: &Path) -> (jetsph::scene::Scene, RunReport) {
 }
 
 /// jet.csv: the documented header, and at the last output time a row per station one b apart
-/// from 1 b on, its section and momentum flux finite (the tracer's columns are NaN where no jet
+/// from 1 b on, its section, momentum and volume fluxes finite (the tracer's columns are NaN where no jet
 /// fluid has arrived) and the set-points the scene's. At 1 b the starting jet's centreline
 /// velocity is within 0.8-1.3 U0 and its momentum flux within 0.5-1.5 U0^2 b (measured 1.113
 /// and 1.239: the starting vortex adds to it), which a column out of place would miss.
@@ -39,7 +39,8 @@ fn jet_csv_and_vtk_snapshots_read_back() {
     let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_string).collect();
     assert_eq!(
         header.join(","),
-        "t,s,u_max,half_width,tracer_half_width,y_max,tracer_centroid,momentum_flux,jet_velocity,jet_position"
+        "t,s,u_max,half_width,tracer_half_width,y_max,tracer_centroid,momentum_flux,volume_flux,\
+         bickley_volume_flux,entrainment_velocity,jet_velocity,jet_position"
     );
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let rows: Vec<Vec<f64>> = reader
@@ -50,7 +51,8 @@ fn jet_csv_and_vtk_snapshots_read_back() {
     let last: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[col("t")] - t_end).abs() < 1e-9).collect();
     assert!(last.len() >= 2, "stations at t = {t_end}: {}", last.len());
     for r in &last {
-        let finite = ["s", "u_max", "half_width", "y_max", "momentum_flux"];
+        let finite =
+            ["s", "u_max", "half_width", "y_max", "momentum_flux", "volume_flux", "bickley_volume_flux"];
         assert!(finite.iter().all(|c| r[col(c)].is_finite()), "{r:?}");
         assert_eq!(r[col("jet_velocity")], u0);
         assert!(r[col("jet_position")].abs() <= 0.5 * sc.resolution.dx, "{r:?}");
@@ -62,6 +64,16 @@ fn jet_csv_and_vtk_snapshots_read_back() {
     eprintln!("jet.csv at 1 b, t = {t_end} s: u_max {u:.3} U0, momentum flux {j:.3} U0^2 b");
     assert!((0.8..1.3).contains(&u), "u_max {u} U0 at 1 b");
     assert!((0.5..1.5).contains(&j), "momentum flux {j} U0^2 b at 1 b");
+    // The volume flux at 1 b against a sech^2 profile of the section's own u_max and
+    // half-width, Q = 2 u_max y_half / acosh(sqrt 2) (2.33 U0 b; measured 2.08, 0.89 of it: the
+    // profile there is flatter than sech^2), which a flux integrated over the wrong run or
+    // against the wrong ambient would miss; the entrainment velocity between stations finite
+    // (at t = 0.8 s the starting jet's Q still falls towards its front).
+    let (q, ve) = (last[0][col("volume_flux")], last[1][col("entrainment_velocity")]);
+    let sech2 = 2.0 * last[0][col("u_max")] * last[0][col("half_width")] / 2f64.sqrt().acosh();
+    eprintln!("jet.csv at 1 b: volume flux {:.3} U0 b, {:.3} of a sech^2 profile's", q / (u0 * b), q / sech2);
+    assert!((q / sech2 - 1.0).abs() < 0.25, "volume flux {q} against {sech2} m^2/s at 1 b");
+    assert!(ve.is_finite(), "entrainment velocity {ve} at 2 b");
 
     let index = std::fs::read_to_string(dir.path().join("snapshots/index.csv")).unwrap();
     let (file, t) = index.lines().last().unwrap().split_once(',').unwrap();

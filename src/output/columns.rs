@@ -48,6 +48,9 @@ pub(crate) const JET: Columns<JetRow> = &[
     ("y_max", |r| Cell::Float(r.section.y_max)),
     ("tracer_centroid", |r| Cell::Float(r.section.tracer_centroid)),
     ("momentum_flux", |r| Cell::Float(r.momentum_flux)),
+    ("volume_flux", |r| Cell::Float(r.section.volume_flux)),
+    ("bickley_volume_flux", |r| Cell::Float(r.bickley_volume_flux)),
+    ("entrainment_velocity", |r| Cell::Float(r.entrainment_velocity)),
     ("jet_velocity", |r| Cell::Float(r.jet_velocity)),
     ("jet_position", |r| Cell::Float(r.jet_position)),
 ];

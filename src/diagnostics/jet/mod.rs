@@ -16,4 +16,6 @@ pub use flux::{momentum_flux, momentum_flux_particles, nozzle_momentum_flux};
 pub use measures::{JetMeasures, MEASURES, MeasureDef, PENETRATION_FRACTION, STATIONS_B, penetration};
 pub use rows::{JetRow, rows};
 pub use section::{MeanProfiles, Section, section, section_in_current, volume_flux};
-pub use theory::{WALL_JET_MOMENTUM_DECAY, bickley, wall_jet_local_exponents, wall_jet_momentum_ratio};
+pub use theory::{
+    WALL_JET_MOMENTUM_DECAY, bickley, bickley_volume_flux, wall_jet_local_exponents, wall_jet_momentum_ratio,
+};

@@ -18,6 +18,8 @@ pub struct Section {
     pub y_max: f64,
     /// Tracer centroid, sum C n / sum C over the line (m, from the axis).
     pub tracer_centroid: f64,
+    /// Volume flux beyond the current's ([`volume_flux`], m^2/s; NaN without a positive peak).
+    pub volume_flux: f64,
 }
 
 /// The cross-section at distance `s` along a jet issuing at `origin` in direction `dir`
@@ -173,6 +175,7 @@ fn section_of(s: f64, pts: &[(f64, f64, f64)], ambient: f64) -> Option<Section> 
         tracer_half_width,
         y_max,
         tracer_centroid: if sc > 0.0 { scy / sc } else { f64::NAN },
+        volume_flux: volume_flux(pts, ambient).unwrap_or(f64::NAN),
     })
 }
 
@@ -228,6 +231,9 @@ mod tests {
         assert!((sec.tracer_half_width / want - 1.0).abs() < 0.01);
         assert!((sec.u_max - 1.0).abs() < 0.01, "{}", sec.u_max);
         assert!(sec.y_max.abs() < dx && sec.tracer_centroid.abs() < 1e-3);
+        // Volume flux: integral of sech^2 = 2 l (the tails beyond 0.08 m, 4 l, hold 0.07 % of
+        // it); measured within 0.1 %.
+        assert!((sec.volume_flux / (2.0 * l) - 1.0).abs() < 0.002, "{}", sec.volume_flux);
         // Momentum flux: integral of sech^4 = 4 l / 3, less the tails below 1 % of the peak
         // (0.02 % of it); measured within 0.3 %.
         let j = momentum_flux(&ip, [0.0, 0.0], [1.0, 0.0], 0.1, 0.08, 0.0005, 0.0).unwrap();

@@ -12,6 +12,14 @@ pub fn bickley(k: f64, nu: f64, s: f64) -> (f64, f64) {
     (u_max, half)
 }
 
+/// The volume flux of Bickley's jet at distance s from its virtual origin, for kinematic
+/// momentum flux K and viscosity nu: Q = integral of u dy = 2 u_max / (0.2752 (K / nu^2)^(1/3)
+/// / s^(2/3)) = (36 K nu s)^(1/3) = 3.302 (K nu s)^(1/3) (m^2/s). It grows as s^(1/3): the jet
+/// draws in ambient fluid at dQ/ds / 2 = 0.550 (K nu)^(1/3) s^(-2/3) on each side.
+pub fn bickley_volume_flux(k: f64, nu: f64, s: f64) -> f64 {
+    (36.0 * k * nu * s).cbrt()
+}
+
 /// The coefficient c of [`wall_jet_momentum_ratio`]: (3 sqrt 3 / 2) (3.302 / 3)^2.
 pub const WALL_JET_MOMENTUM_DECAY: f64 = 3.147_48;
 
