@@ -70,6 +70,27 @@ struct Cli {
     /// A fixed colour range LO,HI (default: automatic).
     #[arg(long, value_name = "LO,HI", value_parser = parse_range)]
     range: Option<(f64, f64)>,
+    /// Velocity arrows over the fluid, PIXELS apart (default 28), in frames and in the window.
+    /// Their length grows as the square root of the speed, so the slow inflow beside a jet shows.
+    #[arg(long, value_name = "PIXELS", num_args = 0..=1, default_missing_value = "28")]
+    arrows: Option<f64>,
+    /// The speed (m/s) an arrow is drawn full length at (default: the largest speed shown).
+    #[arg(long, value_name = "M/S", requires = "arrows")]
+    arrow_speed: Option<f64>,
+}
+
+/// The arrows `--arrows` and `--arrow-speed` ask for.
+fn arrow_style(cli: &Cli) -> Result<Option<jetsph::render::arrows::ArrowStyle>, String> {
+    let Some(spacing_px) = cli.arrows else { return Ok(None) };
+    if !(spacing_px.is_finite() && (8.0..=400.0).contains(&spacing_px)) {
+        return Err(format!("--arrows: {spacing_px} pixels apart; allowed: 8 to 400"));
+    }
+    if let Some(v) = cli.arrow_speed
+        && !(v.is_finite() && v > 0.0)
+    {
+        return Err(format!("--arrow-speed: {v} m/s; allowed: a positive speed"));
+    }
+    Ok(Some(jetsph::render::arrows::ArrowStyle { spacing_px, speed: cli.arrow_speed }))
 }
 
 fn parse_size(s: &str) -> Result<[u32; 2], String> {
@@ -181,6 +202,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
     if !cli.frame_every.is_finite() || cli.frame_every <= 0.0 {
         return Err("--frame-every: must be positive".into());
     }
+    arrow_style(&cli)?;
     if !cli.no_window {
         return open_window(loaded, &cli);
     }
@@ -324,6 +346,7 @@ fn open_window(loaded: scene::Loaded, cli: &Cli) -> Result<ExitCode, String> {
             .clone()
             .or_else(|| cli.case.as_ref().filter(|c| c.ends_with(".state")).map(PathBuf::from)),
         from_start: cli.from_start,
+        arrows: arrow_style(cli)?,
     };
     jetsph::gui::run(loaded, opts)?;
     Ok(ExitCode::SUCCESS)
@@ -343,7 +366,13 @@ fn run_with_frames(
     cli: &Cli,
 ) -> Result<headless::RunReport, String> {
     use jetsph::render::frames::{FrameWriter, Style};
-    let style = Style { field: cli.field, range: cli.range, radius: 0.5 * scene.resolution.dx, h: scene.h() };
+    let style = Style {
+        field: cli.field,
+        range: cli.range,
+        radius: 0.5 * scene.resolution.dx,
+        h: scene.h(),
+        arrows: arrow_style(cli)?,
+    };
     let mut writer = FrameWriter::new(dir, cli.size, style)?;
     if !cli.quiet {
         eprintln!("frames: rendering on {} into {}", writer.adapter(), dir.display());

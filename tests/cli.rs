@@ -32,6 +32,11 @@ fn bad_input_gets_one_line_and_exit_2() {
     );
     assert_bad_input(&["hydrostatic", "--no-window", "--set", "nodot"], &["nodot"]);
     assert_bad_input(&["hydrostatic", "--no-window", "--threads", "0"], &["--threads"]);
+    assert_bad_input(&["hydrostatic", "--no-window", "--arrows", "5"], &["--arrows", "8 to 400"]);
+    assert_bad_input(
+        &["hydrostatic", "--no-window", "--arrows", "--arrow-speed", "0"],
+        &["--arrow-speed", "positive"],
+    );
     assert_bad_input(&["free-jet", "--no-window", "--set", "jet.width=0.6"], &["jet.width", "wider"]);
     // The benchmark's options are checked before it runs, by their own names.
     assert_bad_input(&["bench", "--sizes", "0"], &["--sizes"]);
@@ -207,7 +212,8 @@ fn window_without_display_and_frames_without_no_window() {
     }
 }
 
-/// `--frames DIR` writes a PNG at t = 0 and after every `--frame-every` of simulated time
+/// `--frames DIR` (here with the velocity arrows) writes a PNG at t = 0 and after every
+/// `--frame-every` of simulated time
 /// (needs a graphics adapter: Mesa's llvmpipe does; skipped with a line where none exists,
 /// unless JETSPH_REQUIRE_ADAPTER=1, set by .ci/run, where it fails).
 #[cfg(feature = "gui")]
@@ -237,6 +243,8 @@ fn frames_are_written() {
         "320x200",
         "--field",
         "pressure",
+        "--arrows",
+        "16",
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let mut names: Vec<String> =

@@ -5,8 +5,9 @@
 #![cfg(feature = "gui")]
 
 use jetsph::render::VIRIDIS;
+use jetsph::render::arrows::{Arrow, ArrowField};
 use jetsph::render::colormap::{self, BACKGROUND, INFLOW, WALL};
-use jetsph::render::gpu::{Gpu, Offscreen, Scene, legend_rect};
+use jetsph::render::gpu::{ARROW_COLOUR, Gpu, Offscreen, Scene, legend_rect};
 use jetsph::render::view::View;
 use jetsph::sph::{Kind, Snapshot};
 
@@ -62,6 +63,7 @@ fn offscreen_pixels() {
             transform,
             radius: 0.04,
             legend: Some(legend),
+            arrows: None,
         })
         .unwrap();
     assert_eq!((img.width, img.height), (w, h));
@@ -102,4 +104,50 @@ fn offscreen_pixels() {
     assert_eq!((info.width, info.height), (w, h));
     assert_eq!((info.color_type, info.bit_depth), (png::ColorType::Rgba, png::BitDepth::Eight));
     assert!(buf[..info.buffer_size()] == img.rgba[..], "the decoded PNG's pixels differ from the image's");
+}
+
+/// Arrows over an empty view: one along +x, one along +y, each drawn 36 px long (0.9 of a
+/// 40 px spacing at the scale's speed) with its head at the arrow's tip: beside the head's
+/// base the arrow's colour, beside the tail's shaft the background.
+#[test]
+fn arrows_point_along_the_flow() {
+    let Some(gpu) = gpu() else { return };
+    let s = Snapshot::default();
+    let (w, h) = (240, 240);
+    let mut off = Offscreen::new(&gpu.device, &gpu.queue, [w, h]);
+    let transform = View::new(([0.0, 1.0], [0.0, 1.0])).transform([0.0, 0.0, 240.0, 240.0]);
+    let field = ArrowField {
+        arrows: vec![
+            Arrow { at: [0.3, 0.5], velocity: [2.0, 0.0] },
+            Arrow { at: [0.7, 0.5], velocity: [0.0, 2.0] },
+        ],
+        speed: 2.0,
+        spacing_px: 40.0,
+    };
+    let img = off
+        .render(&Scene {
+            snapshot: &s,
+            values: &[],
+            range: (0.0, 1.0),
+            transform,
+            radius: 0.01,
+            legend: None,
+            arrows: Some(&field),
+        })
+        .unwrap();
+    // (along, across) pixels from an arrow's middle, along its direction (screen y is down).
+    let px = |at: [f64; 2], dir: [f64; 2], along: f64, across: f64| {
+        let c = transform.to_px(at);
+        let (x, y) = (c[0] + along * dir[0] - across * dir[1], c[1] - along * dir[1] - across * dir[0]);
+        rgb(img.pixel(x.round() as u32, y.round() as u32))
+    };
+    for (at, dir) in [([0.3, 0.5], [1.0, 0.0]), ([0.7, 0.5], [0.0, 1.0])] {
+        for along in [-15.0, 0.0, 15.0] {
+            assert_eq!(px(at, dir, along, 0.0), ARROW_COLOUR, "on the axis at {along} px, {dir:?}");
+        }
+        assert_eq!(px(at, dir, 5.0, 4.0), ARROW_COLOUR, "beside the head's base, {dir:?}");
+        assert_eq!(px(at, dir, 5.0, -4.0), ARROW_COLOUR, "beside the head's base, {dir:?}");
+        assert_eq!(px(at, dir, -8.0, 4.0), BACKGROUND, "beside the shaft, {dir:?}");
+        assert_eq!(px(at, dir, 20.0, 0.0), BACKGROUND, "beyond the tip, {dir:?}");
+    }
 }

@@ -149,6 +149,13 @@ impl Interpolator {
         (sw > 0.0).then(|| (su / sw, sv / sw, sc / sw))
     }
 
+    /// The kernel sum sum_b W at (px, py) and the Shepard-normalised velocity there
+    /// (zero where the sum is).
+    pub fn velocity(&self, px: f64, py: f64) -> (f64, f64, f64) {
+        let (sw, [su, sv]) = self.sums(px, py, [&self.u, &self.v]);
+        if sw > 0.0 { (sw, su / sw, sv / sw) } else { (0.0, 0.0, 0.0) }
+    }
+
     /// The kernel sum sum_b W at (px, py) (1 / dx^2 with full support on a lattice of
     /// spacing dx) and the Shepard-smoothed pressure there.
     pub fn pressure(&self, px: f64, py: f64) -> (f64, f64) {

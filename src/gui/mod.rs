@@ -16,6 +16,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use crate::app::{Command, Frame, Options as AppOptions, SolverThread};
+use crate::render::arrows::ArrowField;
 use crate::render::field::Field;
 use crate::render::gpu::{Gpu, Offscreen, Renderer, Scene as DrawScene, begin_particle_pass, legend_rect};
 use crate::scene::Loaded;
@@ -36,6 +37,8 @@ pub struct Options {
     pub state: Option<std::path::PathBuf>,
     /// Start at t = 0 even where the scene has a developed state.
     pub from_start: bool,
+    /// Open with velocity arrows drawn, in this style.
+    pub arrows: Option<crate::render::arrows::ArrowStyle>,
 }
 
 /// Opens the window on `loaded` and runs until it is closed. Errors (no display, no graphics
@@ -233,6 +236,7 @@ impl App {
                     transform: self.panel.view.transform(fit_rect(vp)),
                     radius: self.panel.radius,
                     legend: Some(legend_rect(vp)),
+                    arrows: self.panel.arrow_field(),
                 },
                 size,
             );
@@ -289,13 +293,18 @@ fn screenshot(gfx: &mut Gfx, panel: &Panel, frame: Option<&Frame>) -> Result<std
     let off = gfx.offscreen.get_or_insert_with(|| Offscreen::new(&gfx.gpu.device, &gfx.gpu.queue, size));
     off.resize(size);
     let vp = [0.0, 0.0, size[0] as f32, size[1] as f32];
+    let transform = panel.view.transform(fit_rect(vp));
+    let arrows = panel
+        .arrow_style()
+        .map(|a| ArrowField::sample(&f.snapshot, f.h, 2.0 * panel.radius, &transform, fit_rect(vp), a));
     let img = off.render(&DrawScene {
         snapshot: &f.snapshot,
         values: &f.values,
         range: panel.range(),
-        transform: panel.view.transform(fit_rect(vp)),
+        transform,
         radius: panel.radius,
         legend: Some(legend_rect(vp)),
+        arrows: arrows.as_ref(),
     })?;
     let path = std::path::PathBuf::from(format!("jetsph-{}-t{:08.4}.png", f.scene_name, f.stats.t));
     img.write_png(&path)?;

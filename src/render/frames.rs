@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::arrows::{ArrowField, ArrowStyle};
 use super::field::{self, Field};
 use super::gpu::{Gpu, Image, Offscreen, Scene, legend_rect};
 use super::view::View;
@@ -15,8 +16,10 @@ pub struct Style {
     pub range: Option<(f64, f64)>,
     /// Disc radius (m), half the particle spacing.
     pub radius: f64,
-    /// Smoothing length (m), for vorticity.
+    /// Smoothing length (m), for vorticity and the arrows' interpolation.
     pub h: f64,
+    /// Velocity arrows over the particles; None: none.
+    pub arrows: Option<ArrowStyle>,
 }
 
 /// Renders one snapshot to an image with the whole domain in view (the view fitted to the
@@ -33,13 +36,16 @@ pub fn render(
     let rect = [0.0, 0.0, size[0] as f32, size[1] as f32];
     // Leave the right-hand strip to the legend.
     let fit = [0.0, 0.0, size[0] as f32 - 90.0, size[1] as f32];
+    let transform = view.transform(fit);
+    let arrows = style.arrows.map(|a| ArrowField::sample(s, style.h, 2.0 * style.radius, &transform, fit, a));
     off.render(&Scene {
         snapshot: s,
         values,
         range,
-        transform: view.transform(fit),
+        transform,
         radius: style.radius,
         legend: Some(legend_rect(rect)),
+        arrows: arrows.as_ref(),
     })
 }
 

@@ -3,6 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use super::arrows::ArrowField;
 use super::colormap::{self, BACKGROUND};
 use super::view::{Rect, Transform};
 use super::viridis::VIRIDIS;
@@ -53,7 +54,8 @@ impl Gpu {
     }
 }
 
-/// One quad: a disc (shape 0, centre and radius in metres) or a rectangle (shape 1, pixels).
+/// One quad: a disc (shape 0, centre and radius in metres), a rectangle (shape 1, pixels) or
+/// an arrow (shape 2: its middle in metres, `half` its half-vector in pixels, y up).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 struct Quad {
@@ -85,7 +87,12 @@ pub struct Scene<'a> {
     pub radius: f64,
     /// The viridis bar, in target pixels (see [`legend_rect`]); None: no legend.
     pub legend: Option<Rect>,
+    /// Velocity arrows over the particles ([`ArrowField::sample`]); None: none.
+    pub arrows: Option<&'a ArrowField>,
 }
+
+/// The arrows' colour: white, over every colour of the map but its brightest yellow.
+pub const ARROW_COLOUR: [u8; 3] = [255, 255, 255];
 
 /// The legend bar's place in a viewport: at its right edge, 16 px wide, the middle 60 %.
 pub fn legend_rect(viewport: Rect) -> Rect {
@@ -229,6 +236,22 @@ impl Renderer {
             if s.kind[i] == Kind::Fluid {
                 let v = scene.values.get(i).map_or(f64::NAN, |v| *v as f64);
                 self.quads.push(disc(i, colormap::viridis(v, lo, hi)));
+            }
+        }
+        if let Some(f) = scene.arrows {
+            for a in &f.arrows {
+                let speed = a.velocity[0].hypot(a.velocity[1]);
+                let len = f.length_px(speed);
+                if speed > 0.0 && len >= 1.0 {
+                    let k = 0.5 * len / speed;
+                    let c = ARROW_COLOUR;
+                    self.quads.push(Quad {
+                        centre: [a.at[0] as f32, a.at[1] as f32],
+                        half: [(k * a.velocity[0]) as f32, (k * a.velocity[1]) as f32],
+                        colour: [c[0], c[1], c[2], 255],
+                        shape: 2,
+                    });
+                }
             }
         }
         if let Some([x, y, w, h]) = scene.legend {

@@ -1,6 +1,7 @@
 //! Drawing snapshots: colour maps, the shown fields, the view transform (pure, always built)
 //! and, with the `gui` feature, the wgpu particle renderer and its offscreen PNG frames.
 
+pub mod arrows;
 pub mod colormap;
 pub mod field;
 pub mod view;

@@ -1,4 +1,6 @@
-// Instanced quads: discs in world units (shape 0) or rectangles in target pixels (shape 1).
+// Instanced quads: discs in world units (shape 0), rectangles in target pixels (shape 1) and
+// arrows (shape 2): centred on a world point, `half` the arrow's half-vector in pixels (y up),
+// drawn as a shaft and a head in the quad's own frame (x along the arrow, y across).
 
 struct View {
     // world (m) -> NDC: ndc = p * world_scale + world_offset
@@ -41,6 +43,14 @@ fn vs(
         let px_per_m = abs(view.world_scale / view.px_scale);
         let r = max(half, vec2(view.min_radius_px) / px_per_m);
         o.pos = vec4((centre + c * r) * view.world_scale + view.world_offset, 0.0, 1.0);
+    } else if shape == 2u {
+        // Across: a third of the half-length, at least 2 px (a short arrow stays a visible dash).
+        let len = length(half);
+        let along = half / max(len, 1e-6);
+        let across = vec2(-along.y, along.x) * max(0.33 * len, 2.0);
+        let offset_px = c.x * half + c.y * across;
+        let ndc = centre * view.world_scale + view.world_offset + offset_px * abs(view.px_scale);
+        o.pos = vec4(ndc, 0.0, 1.0);
     } else {
         o.pos = vec4((centre + c * half) * view.px_scale + view.px_offset, 0.0, 1.0);
     }
@@ -54,6 +64,16 @@ fn vs(
 fn fs(i: Out) -> @location(0) vec4<f32> {
     if i.shape == 0u && dot(i.corner, i.corner) > 1.0 {
         discard;
+    }
+    if i.shape == 2u {
+        // A shaft (a fifth of the width) up to 0.2 of the length from the tip, a head after it.
+        let x = i.corner.x;
+        let y = abs(i.corner.y);
+        let shaft = x <= 0.2 && y <= 0.2;
+        let head = x > 0.2 && y <= (1.0 - x) / 0.8;
+        if !(shaft || head) {
+            discard;
+        }
     }
     return i.colour;
 }

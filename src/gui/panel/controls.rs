@@ -139,6 +139,8 @@ impl Panel {
             }
         }
 
+        self.arrow_controls(ui);
+
         ui.separator();
         self.readouts(ui, frame);
         ui.small(&self.adapter);

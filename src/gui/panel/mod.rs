@@ -5,6 +5,7 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+mod arrows;
 mod charts;
 mod controls;
 mod jet;
@@ -16,10 +17,12 @@ use super::Options;
 use super::plots::{JetAxis, JetProfile, Probe};
 use crate::app::{Command, Frame};
 use crate::diagnostics::Interpolator;
+use crate::render::arrows::{ArrowField, ArrowStyle};
 use crate::render::field::{self, Field};
 use crate::render::frames::bounds;
 use crate::render::view::View;
 use crate::scene::{Loaded, Scene};
+use arrows::ArrowKey;
 
 /// What the window must do after the panel ran.
 pub(crate) enum Action {
@@ -79,6 +82,12 @@ pub(crate) struct Panel {
     /// Run ahead's target time (s), and the time a run-ahead in progress started from.
     ahead_to: f64,
     ahead_from: Option<f64>,
+    /// Velocity arrows: whether drawn, their spacing and scale (None: automatic), and the
+    /// field last sampled with what it was sampled for.
+    arrows_on: bool,
+    arrow_style: ArrowStyle,
+    arrows: Option<(ArrowKey, ArrowField)>,
+    arrows_at: Instant,
 }
 
 impl Panel {
@@ -124,6 +133,10 @@ impl Panel {
             state_path: format!("jetsph-{}.state", loaded.scene.name),
             ahead_to: 0.0,
             ahead_from: None,
+            arrows_on: opts.arrows.is_some(),
+            arrow_style: opts.arrows.unwrap_or_default(),
+            arrows: None,
+            arrows_at: Instant::now(),
         }
     }
 

@@ -112,10 +112,20 @@ impl Panel {
             egui::FontId::proportional(14.0),
             Color32::LIGHT_GRAY,
         );
+        self.update_arrows(f, &t, fit);
+        if let Some(line) = self.arrow_legend() {
+            painter.text(
+                rect.left_bottom() + egui::vec2(8.0, -6.0),
+                egui::Align2::LEFT_BOTTOM,
+                line,
+                egui::FontId::proportional(13.0),
+                Color32::LIGHT_GRAY,
+            );
+        }
     }
 }
 
 /// A legend number: 3 significant digits, scientific when very small or large.
-fn fmt(v: f64) -> String {
+pub(super) fn fmt(v: f64) -> String {
     if v == 0.0 || (1e-2..1e4).contains(&v.abs()) { format!("{v:.3}") } else { format!("{v:.2e}") }
 }
