@@ -327,3 +327,55 @@ fn free_jet_matches_bickley() {
     assert!((a_u / bu - 1.0).abs() < 0.1, "u_m amplitude {a_u} vs {bu}");
     assert!((a_b / bb - 1.0).abs() < 0.1, "half-width amplitude {a_b} vs {bb}");
 }
+
+/// The free jet draws ambient water in: its volume flux Q grows along the axis as Bickley's
+/// jet's does, Q = 3.302 (J nu (x - x0))^(1/3). Over 10-30 b, in the mean flow of the last 20 s
+/// of `free-jet` (a snapshot every 0.5 s), the exponent of Q / J^(1/3), with J the jet's local
+/// momentum flux there (which falls along the axis of a jet from a wall), fitted with a free
+/// virtual origin, is within 10 % of 1/3; the exponent of Q alone is reported beside it.
+#[test]
+#[ignore = "slow tier: 60 s of the free jet"]
+fn free_jet_volume_flux_grows_as_bickleys() {
+    use jetsph::diagnostics::jet::{MeanProfiles, bickley_volume_flux, fit_power_laws};
+    let sc = scene::load("free-jet", &[]).unwrap().scene;
+    let jet = sc.jet.clone().unwrap();
+    let (u0, b, nu, dx) = (jet.velocity, jet.width, sc.fluid.nu.unwrap(), sc.resolution.dx);
+    let stations: Vec<f64> = (0..=10).map(|k| (10.0 + 2.0 * k as f64) * b).collect();
+    let mut sim = Solver::new(&sc);
+    let exit = sim.jet_exit().unwrap();
+    let mut mean = MeanProfiles::new(exit.centre, exit.direction, &stations, 11.0 * b, 0.25 * dx);
+    let mut k_sum = vec![0.0; stations.len()];
+    let (mut t, mut n) = (sc.time.t_end - 20.0, 0);
+    while t <= sc.time.t_end + 1e-9 {
+        sim.run_to(t).unwrap();
+        let snap = sim.snapshot();
+        mean.add(&Interpolator::new(&snap, sim.h()));
+        for (k, &s) in k_sum.iter_mut().zip(&stations) {
+            *k += momentum_flux_particles(&snap, dx, exit.centre, exit.direction, s, 11.0 * b, 0.0).unwrap();
+        }
+        n += 1;
+        t += 0.5;
+    }
+    let secs: Vec<_> = mean.sections().into_iter().map(|s| s.expect("a jet at every station")).collect();
+    let xs: Vec<f64> = secs.iter().map(|s| s.s).collect();
+    let q: Vec<f64> = secs.iter().map(|s| s.volume_flux).collect();
+    let j: Vec<f64> = k_sum.iter().map(|k| k / n as f64).collect();
+    let q_per_j: Vec<f64> = q.iter().zip(&j).map(|(q, j)| q / j.cbrt()).collect();
+    let laws = fit_power_laws(&xs, &[&q_per_j, &q], [-30.0 * b, 9.0 * b]);
+    for ((x, q), j) in xs.iter().zip(&q).zip(&j) {
+        eprintln!(
+            "free-jet: x = {:4.1} b: Q = {:.3} U0 b, J = {:.3} U0^2 b, Bickley's Q for that J from the fitted origin {:.3} U0 b",
+            x / b,
+            q / (u0 * b),
+            j / (u0 * u0 * b),
+            bickley_volume_flux(*j, nu, x - laws[0].x0) / (u0 * b)
+        );
+    }
+    eprintln!(
+        "free-jet: over 10-30 b, {n} snapshots: Q / J^(1/3) grows as (x - x0)^{:.4} (x0 = {:.2} b), Q alone as ^{:.4}",
+        laws[0].n,
+        laws[0].x0 / b,
+        laws[1].n
+    );
+    assert!((laws[0].n / (1.0 / 3.0) - 1.0).abs() < 0.1, "Q / J^(1/3) exponent {}", laws[0].n);
+}

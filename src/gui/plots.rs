@@ -1,5 +1,6 @@
-//! The live plots' data: the jet's cross-sections along its axis (with the laminar similarity
-//! law beside them) and the probes' time series.
+//! The live plots' data: the jet's cross-sections along its axis (centreline velocity,
+//! half-width and volume flux, with the laminar similarity law beside them) and the probes'
+//! time series.
 
 use crate::diagnostics::jet::{self, Interpolator};
 use crate::scene::{Profile, Scene};
@@ -12,9 +13,12 @@ pub struct JetProfile {
     /// (s, u_max) and (s, half-width), s from the nozzle (m).
     pub u_max: Vec<[f64; 2]>,
     pub half_width: Vec<[f64; 2]>,
+    /// (s, Q): the volume flux, which grows along the axis as the jet draws water in (m^2/s).
+    pub volume_flux: Vec<[f64; 2]>,
     /// The similarity law at the same stations (empty without a physical viscosity).
     pub law_u_max: Vec<[f64; 2]>,
     pub law_half_width: Vec<[f64; 2]>,
+    pub law_volume_flux: Vec<[f64; 2]>,
     /// The law's viscosity is the artificial viscosity's effective one.
     pub effective_nu: bool,
     /// The jet's penetration (m) and whether it reached a surface or wall first
@@ -74,6 +78,9 @@ impl JetAxis {
             if let Some(sec) = jet::section(&ip, o, d, dist, 0.95 * reach, 0.5 * self.dx) {
                 p.u_max.push([dist, sec.u_max]);
                 p.half_width.push([dist, sec.half_width]);
+                if sec.volume_flux.is_finite() {
+                    p.volume_flux.push([dist, sec.volume_flux]);
+                }
                 if !gap {
                     centreline.push((dist, sec.u_max));
                 }
@@ -85,6 +92,7 @@ impl JetAxis {
                 let (u, hw) = jet::bickley(k, nu, dist);
                 p.law_u_max.push([dist, u]);
                 p.law_half_width.push([dist, hw]);
+                p.law_volume_flux.push([dist, jet::bickley_volume_flux(k, nu, dist)]);
             }
             dist += b;
         }
@@ -121,5 +129,58 @@ impl Probe {
             let kept: Vec<[f64; 4]> = self.series.iter().step_by(2).copied().collect();
             self.series = kept;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::Kind;
+
+    /// Bickley's jet itself, sampled on a lattice (dx = 2 mm, its half-width 6-25 dx) from a
+    /// slot at the origin along +x with the free jet's K = U0^2 b and nu: the measured
+    /// centreline velocity and volume flux stay within 3 % of the laws drawn beside them
+    /// (measured within 1.3 % and 0.7 % over 2-17 b), and Q grows along the axis.
+    #[test]
+    fn measures_bickleys_jet_as_its_laws() {
+        let set: Vec<String> =
+            ["domain.x=[0.0,0.4]", "domain.y=[-0.15,0.15]", "fluid.blocks=[{x=[0.0,0.4],y=[-0.15,0.15]}]"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+        let scene = crate::scene::load("free-jet", &set).unwrap().scene;
+        let axis = JetAxis::of(&scene).unwrap();
+        let jet = scene.jet.as_ref().unwrap();
+        let (u0, b, nu) = (jet.velocity, jet.width, scene.fluid.nu.unwrap());
+        let k = u0 * u0 * b;
+        let dx = 0.002;
+        let mut s = Snapshot::default();
+        for i in 0..=200 {
+            for j in -75..=75 {
+                let (x, y) = (i as f64 * dx, j as f64 * dx);
+                let xs = x.max(0.5 * b);
+                let um = 0.4543 * (k * k / (nu * xs)).cbrt();
+                let xi = 0.2752 * (k / (nu * nu)).cbrt() * y / xs.powf(2.0 / 3.0);
+                s.id.push(s.id.len() as u64);
+                s.kind.push(Kind::Fluid);
+                s.x.push(x);
+                s.y.push(y);
+                s.u.push(um / xi.cosh().powi(2));
+                s.v.push(0.0);
+                s.p.push(0.0);
+                s.rho.push(1000.0);
+                s.tracer.push(0.0);
+            }
+        }
+        let exit = JetExit { centre: [0.0, 0.0], direction: [1.0, 0.0], width: b };
+        let p = axis.measure(&s, 1.33 * dx, &exit, u0, 14.0);
+        assert!(p.u_max.len() >= 15 && p.volume_flux.len() == p.u_max.len(), "{}", p.u_max.len());
+        for ((u, lu), (q, lq)) in
+            p.u_max.iter().zip(&p.law_u_max).zip(p.volume_flux.iter().zip(&p.law_volume_flux))
+        {
+            assert!((u[1] / lu[1] - 1.0).abs() < 0.03, "u_max {} against {} at {} m", u[1], lu[1], u[0]);
+            assert!((q[1] / lq[1] - 1.0).abs() < 0.03, "Q {} against {} at {} m", q[1], lq[1], q[0]);
+        }
+        assert!(p.volume_flux.windows(2).all(|w| w[1][1] > w[0][1]), "Q grows: {:?}", p.volume_flux);
     }
 }

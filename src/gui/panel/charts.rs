@@ -1,12 +1,13 @@
-//! The plots under the view: the jet's centreline velocity and half-width against the
-//! laminar law, and the probes' time series.
+//! The plots under the view: the jet's centreline velocity, half-width and volume flux
+//! against the laminar law, and the probes' time series.
 
 use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
 
 use super::Panel;
 
 impl Panel {
-    /// The jet's centreline velocity and half-width beside the probes' time series; the probes
+    /// The jet's centreline velocity, half-width and volume flux beside the probes' time
+    /// series; the probes
     /// alone, across the whole strip, in a scene without a nozzle (no jet axis to plot along).
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         let h = (ui.available_height() - 4.0).max(60.0);
@@ -14,7 +15,7 @@ impl Panel {
             self.probe_plot(ui, h);
             return;
         }
-        ui.columns(3, |cols| {
+        ui.columns(4, |cols| {
             let p = &self.profile;
             let law = if p.effective_nu { "laminar law, nu = alpha h c0 / 8" } else { "laminar law" };
             Plot::new("u_max")
@@ -43,7 +44,20 @@ impl Panel {
                             .style(LineStyle::dashed_loose()),
                     );
                 });
-            self.probe_plot(&mut cols[2], h);
+            Plot::new("volume_flux")
+                .height(h)
+                .show_background(false)
+                .legend(Legend::default())
+                .x_axis_label("distance from the nozzle (m)")
+                .y_axis_label("volume flux Q (m^2/s)")
+                .show(&mut cols[2], |pl| {
+                    pl.line(Line::new("SPH", PlotPoints::from(p.volume_flux.clone())));
+                    pl.line(
+                        Line::new(law, PlotPoints::from(p.law_volume_flux.clone()))
+                            .style(LineStyle::dashed_loose()),
+                    );
+                });
+            self.probe_plot(&mut cols[3], h);
         });
     }
 
