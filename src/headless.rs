@@ -29,6 +29,9 @@ pub struct RunOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// With `out`: write the solver's state at each output time as `states/NNNNNN.state`.
     pub save_state: bool,
+    /// Boxes [x0, x1, y0, y1] (m) whose fluid is marked before the first step
+    /// ([`Solver::mark_fluid_in`]).
+    pub marks: Vec<[f64; 4]>,
 }
 
 /// What a run produced.
@@ -110,6 +113,9 @@ fn run_from(
         }
         Some(s) => (Run::resumed(scene.clone(), s.solver, s.next_output), s.mass_initial, s.row),
     };
+    for &[x0, x1, y0, y1] in &opts.marks {
+        run.solver_mut().mark_fluid_in([x0, x1], [y0, y1]);
+    }
     // Each state recorded is series row `row`, and saved as such.
     let save = |run: &Run, out: Option<&OutputDir>, row: u64| -> Result<()> {
         let Some(o) = out.filter(|_| opts.save_state) else { return Ok(()) };

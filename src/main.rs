@@ -74,6 +74,10 @@ struct Cli {
     /// Their length grows as the square root of the speed, so the slow inflow beside a jet shows.
     #[arg(long, value_name = "PIXELS", num_args = 0..=1, default_missing_value = "28")]
     arrows: Option<f64>,
+    /// Mark the fluid inside the box X0,X1,Y0,Y1 (m) at the start (repeatable): it is drawn
+    /// white for its life and written to the snapshots' `mark` column.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", value_parser = parse_box)]
+    mark: Vec<[f64; 4]>,
     /// The speed (m/s) an arrow is drawn full length at (default: the largest speed shown).
     #[arg(long, value_name = "M/S", requires = "arrows")]
     arrow_speed: Option<f64>,
@@ -107,6 +111,16 @@ fn parse_field(s: &str) -> Result<jetsph::render::field::Field, String> {
     use jetsph::render::field::Field;
     Field::from_name(s)
         .ok_or_else(|| format!("'{s}': expected one of {}", Field::ALL.map(|f| f.name()).join(", ")))
+}
+
+fn parse_box(s: &str) -> Result<[f64; 4], String> {
+    let bad = || format!("'{s}': expected X0,X1,Y0,Y1 in metres with X0 < X1 and Y0 < Y1");
+    let v: Vec<f64> =
+        s.split(',').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    match v[..] {
+        [x0, x1, y0, y1] if v.iter().all(|c| c.is_finite()) && x0 < x1 && y0 < y1 => Ok([x0, x1, y0, y1]),
+        _ => Err(bad()),
+    }
 }
 
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
@@ -215,6 +229,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         progress: !cli.quiet,
         interrupt: Some(interrupt_on_signals()?),
         save_state: cli.save_state,
+        marks: cli.mark.clone(),
     };
     let report = match &cli.frames {
         None => headless::run(&loaded.scene, &opts).map_err(|e| format!("{e:#}"))?,
@@ -278,6 +293,7 @@ fn restart(file: &std::path::Path, cli: &Cli) -> Result<ExitCode, String> {
         progress: !cli.quiet,
         interrupt: Some(interrupt_on_signals()?),
         save_state: cli.save_state,
+        marks: cli.mark.clone(),
     };
     let report = headless::restart(&r.scene, &opts, r.state).map_err(|e| format!("{e:#}"))?;
     Ok(report_end(&report, opts.out.as_deref()))
@@ -347,6 +363,7 @@ fn open_window(loaded: scene::Loaded, cli: &Cli) -> Result<ExitCode, String> {
             .or_else(|| cli.case.as_ref().filter(|c| c.ends_with(".state")).map(PathBuf::from)),
         from_start: cli.from_start,
         arrows: arrow_style(cli)?,
+        marks: cli.mark.clone(),
     };
     jetsph::gui::run(loaded, opts)?;
     Ok(ExitCode::SUCCESS)

@@ -163,7 +163,7 @@ fn headless_run_writes_the_documented_outputs() {
     assert_eq!(index.lines().next(), Some("file,t"));
     assert_eq!(index.lines().count(), 1 + 3);
     let first = read(&dir.path().join("snapshots/000000.csv"));
-    assert_eq!(first.lines().next(), Some("id,kind,x,y,u,v,p,rho,tracer"));
+    assert_eq!(first.lines().next(), Some("id,kind,x,y,u,v,p,rho,tracer,mark"));
     assert!(first.lines().skip(1).all(|l| ["fluid", "wall"].contains(&l.split(',').nth(1).unwrap())));
     assert!(read(&dir.path().join("snapshots/000002.vtp")).contains("<VTKFile"));
 }

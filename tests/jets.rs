@@ -333,8 +333,13 @@ fn free_jet_matches_bickley() {
 /// of `free-jet` (a snapshot every 0.5 s), the exponent of Q / J^(1/3), with J the jet's local
 /// momentum flux there (which falls along the axis of a jet from a wall), fitted with a free
 /// virtual origin, is within 10 % of 1/3; the exponent of Q alone is reported beside it.
+/// Measured (2026-12-22, 512 s on two cores): 0.2817 with x0 = 5.18 b, 15 % short of 1/3, and
+/// 0.2925 for Q alone. Q grows from 2.07 U0 b at 10 b to 2.88 at 20 b, then by 0.02-0.09 U0 b
+/// a station to 3.20 at 30 b: beyond 20 b the fluid the box's sides let in runs downstream
+/// beside the jet (cases/free-jet.toml), which the jet then draws in less. The target is not
+/// met, as the box's u_max and half-width exponents are not (`free_jet_matches_bickley`).
 #[test]
-#[ignore = "slow tier: 60 s of the free jet"]
+#[ignore = "slow tier: 60 s of the free jet; its target is not met"]
 fn free_jet_volume_flux_grows_as_bickleys() {
     use jetsph::diagnostics::jet::{MeanProfiles, bickley_volume_flux, fit_power_laws};
     let sc = scene::load("free-jet", &[]).unwrap().scene;

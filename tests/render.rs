@@ -1,12 +1,12 @@
 //! The offscreen renderer's pixels: background, a particle's colour on the map, the flat
-//! colours of walls and inlets, the legend bar, and the PNG written from them. Where no adapter
+//! colours of walls, inlets and marked fluid, the legend bar, and the PNG written from them. Where no adapter
 //! exists the test says so in one line and passes, unless JETSPH_REQUIRE_ADAPTER=1 (set by
 //! .ci/run, which installs Mesa), where it fails.
 #![cfg(feature = "gui")]
 
 use jetsph::render::VIRIDIS;
 use jetsph::render::arrows::{Arrow, ArrowField};
-use jetsph::render::colormap::{self, BACKGROUND, INFLOW, WALL};
+use jetsph::render::colormap::{self, BACKGROUND, INFLOW, MARK, WALL};
 use jetsph::render::gpu::{ARROW_COLOUR, Gpu, Offscreen, Scene, legend_rect};
 use jetsph::render::view::View;
 use jetsph::sph::{Kind, Snapshot};
@@ -49,6 +49,10 @@ fn offscreen_pixels() {
     }
     add(Kind::Wall, 0.1, 0.1, 0.0);
     add(Kind::Inflow, 0.9, 0.1, 0.0);
+    // A marked fluid particle: the mark's colour, whatever its value.
+    add(Kind::Fluid, 0.5, 0.8, 0.5);
+    s.mark = vec![0.0; s.len()];
+    s.mark[7] = 1.0;
     let (w, h) = (320, 240);
     let mut off = Offscreen::new(&gpu.device, &gpu.queue, [w, h]);
     let view = View::new(([0.0, 1.0], [0.0, 1.0]));
@@ -84,6 +88,7 @@ fn offscreen_pixels() {
     assert_eq!(at(0.15, 0.5), BACKGROUND);
     assert_eq!(at(0.1, 0.1), WALL);
     assert_eq!(at(0.9, 0.1), INFLOW);
+    assert_eq!(at(0.5, 0.8), MARK);
     // The legend: high values at the top, low at the bottom, the map in between.
     let lx = (legend[0] + 0.5 * legend[2]) as u32;
     let top = rgb(img.pixel(lx, legend[1] as u32));

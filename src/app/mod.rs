@@ -52,6 +52,12 @@ pub enum Command {
     /// Save the state to this file when the run first reaches this time (the developed
     /// state's cache, see [`developed`]).
     SaveAt(f64, std::path::PathBuf),
+    /// Mark the fluid inside the box x in [x0, x1], y in [y0, y1] (m) ([`Solver::mark_fluid_in`]).
+    ///
+    /// [`Solver::mark_fluid_in`]: crate::sph::Solver::mark_fluid_in
+    Mark { x: [f64; 2], y: [f64; 2] },
+    /// Remove every mark.
+    ClearMarks,
     /// Reply with the scene as it would replay this session: the changes made so far as its
     /// jet schedule, its end time the next output time (a headless run of it ends where the
     /// session is when stepped on to that time).
@@ -415,6 +421,14 @@ impl Worker {
                 Err(e) => self.message = Some(e),
             },
             Command::SaveAt(t, path) => self.save_at = Some((t, path)),
+            Command::Mark { x, y } => {
+                let n = self.run.solver_mut().mark_fluid_in(x, y);
+                self.message = Some(format!("marked {n} particles ({} in all)", self.run.solver().marked()));
+            }
+            Command::ClearMarks => {
+                self.run.solver_mut().clear_marks();
+                self.message = None;
+            }
             Command::RunAhead(t) => {
                 if t > self.run.solver().time() && !matches!(self.status, Status::Unstable(_)) {
                     self.ahead = Some(t);

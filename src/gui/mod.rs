@@ -39,6 +39,8 @@ pub struct Options {
     pub from_start: bool,
     /// Open with velocity arrows drawn, in this style.
     pub arrows: Option<crate::render::arrows::ArrowStyle>,
+    /// Boxes [x0, x1, y0, y1] (m) whose fluid is marked once the scene opens.
+    pub marks: Vec<[f64; 4]>,
 }
 
 /// Opens the window on `loaded` and runs until it is closed. Errors (no display, no graphics
@@ -70,6 +72,9 @@ pub fn run(loaded: Loaded, opts: Options) -> Result<(), String> {
                 }
             }
         }
+    }
+    for &[x0, x1, y0, y1] in &opts.marks {
+        solver.send(Command::Mark { x: [x0, x1], y: [y0, y1] });
     }
     let mut app =
         App { panel, solver, gfx: None, ctx: egui::Context::default(), frame: None, error: None, opts };

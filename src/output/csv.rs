@@ -13,7 +13,7 @@ use crate::sph::snapshot::{Kind, Snapshot};
 /// A snapshot file's float columns, after `id,kind`: (name, the array, to fill it).
 type FloatColumn = (&'static str, fn(&Snapshot) -> &Vec<f64>, fn(&mut Snapshot) -> &mut Vec<f64>);
 
-pub(super) const FLOAT_COLUMNS: [FloatColumn; 7] = [
+pub(super) const FLOAT_COLUMNS: [FloatColumn; 8] = [
     ("x", |s| &s.x, |s| &mut s.x),
     ("y", |s| &s.y, |s| &mut s.y),
     ("u", |s| &s.u, |s| &mut s.u),
@@ -21,6 +21,7 @@ pub(super) const FLOAT_COLUMNS: [FloatColumn; 7] = [
     ("p", |s| &s.p, |s| &mut s.p),
     ("rho", |s| &s.rho, |s| &mut s.rho),
     ("tracer", |s| &s.tracer, |s| &mut s.tracer),
+    ("mark", |s| &s.mark, |s| &mut s.mark),
 ];
 
 /// The header line of every snapshot CSV file: `id,kind,` and the float columns.

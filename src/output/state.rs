@@ -25,7 +25,7 @@ use crate::sph::Solver;
 pub const STATE_MAGIC: &[u8; 8] = b"JETSPHst";
 /// The layout version this build writes and reads. Raise it with any change to the fields
 /// of the solver or of what it holds (the test `layout_is_that_of_this_version` fails then).
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
 const HEADER: usize = 24;
 
 /// A run's state at one of its output times.
@@ -137,7 +137,7 @@ mod tests {
             .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
         assert_eq!(
             (STATE_VERSION, fingerprint),
-            (1, 0x2174_212c_333e_c2e0),
+            (2, 0xf59d_a576_e2e3_70d3),
             "the solver's fields changed: raise STATE_VERSION and set the fingerprint here to {fingerprint:#x}"
         );
     }
@@ -158,6 +158,12 @@ mod tests {
         write_state(&path, &r).unwrap();
         let back = read_state(&path).unwrap();
         assert_eq!(back.solver.parts.x, state().solver.parts.x);
+        // Marks are part of the state.
+        let mut marked = state();
+        let n = marked.solver.mark_fluid_in([0.0, 0.1], [0.0, 0.1]);
+        assert!(n > 0);
+        write_state(&path, &StateRef { solver: &marked.solver, ..r }).unwrap();
+        assert_eq!(read_state(&path).unwrap().solver.marked(), n);
         let good = std::fs::read(&path).unwrap();
         let bad = |bytes: &[u8], want: &str| {
             std::fs::write(&path, bytes).unwrap();

@@ -18,6 +18,7 @@ fn three() -> Snapshot {
         p: vec![101325.123456789, -3.3e-5, 12345678901234567.0],
         rho: vec![1000.0000000001, 999.9999999999, 1000.0],
         tracer: vec![0.0, 1.0, 0.30000000000000004],
+        mark: vec![1.0, 0.0, 0.0],
     }
 }
 
@@ -135,7 +136,7 @@ fn snapshot_csv_round_trips_bit_exactly() {
 
     let path = tmp.path().join("snapshots/000000.csv");
     let text = fs::read_to_string(&path).unwrap();
-    assert_eq!(text.lines().next(), Some("id,kind,x,y,u,v,p,rho,tracer"));
+    assert_eq!(text.lines().next(), Some("id,kind,x,y,u,v,p,rho,tracer,mark"));
     assert_eq!(text.lines().count(), 4);
     assert!(text.lines().nth(2).unwrap().starts_with("7,wall,"));
 
@@ -181,7 +182,7 @@ fn read_rejects_wrong_header_naming_file() {
     let err = format!("{:#}", read_snapshot_csv(&path).unwrap_err());
     assert!(err.contains("bad.csv") && err.contains("header"), "{err}");
 
-    fs::write(&path, "id,kind,x,y,u,v,p,rho,tracer\n1,foam,0,0,0,0,0,0,0\n").unwrap();
+    fs::write(&path, "id,kind,x,y,u,v,p,rho,tracer,mark\n1,foam,0,0,0,0,0,0,0,0\n").unwrap();
     let err = format!("{:#}", read_snapshot_csv(&path).unwrap_err());
     assert!(err.contains("bad.csv: line 2") && err.contains("foam"), "{err}");
 }
@@ -212,6 +213,7 @@ fn vtp_is_well_formed_with_right_counts() {
         ("pressure", 3),
         ("density", 3),
         ("tracer", 3),
+        ("mark", 3),
         ("Points", 9),
         ("connectivity", 3),
         ("offsets", 3),
@@ -227,6 +229,7 @@ fn vtp_is_well_formed_with_right_counts() {
         text[start..end].split_whitespace().map(String::from).collect()
     };
     assert_eq!(body("kind"), ["0", "1", "3"]);
+    assert_eq!(body("mark"), ["1", "0", "0"]);
     assert_eq!(body("offsets"), ["1", "2", "3"]);
     assert_eq!(body("Points")[2], "0");
     assert_eq!(body("Points")[0].parse::<f64>().unwrap(), 0.1);
@@ -404,6 +407,7 @@ fn write_100k_is_fast() {
         p: f(7),
         rho: f(11),
         tracer: f(13),
+        mark: vec![0.0; n],
     };
     let tmp = tempfile::tempdir().unwrap();
     let mut out = OutputDir::create(tmp.path(), true).unwrap();

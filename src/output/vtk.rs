@@ -23,7 +23,7 @@ fn write_vtk_f64<W: Write>(w: &mut W, x: f64) -> io::Result<()> {
 /// Writes `s` as VTK XML PolyData: points at (x, y, 0), one vertex cell per point (so
 /// ParaView draws them without a Glyph filter), the point arrays `id` (Int64), `kind`
 /// (Int32: 0 fluid, 1 wall, 2 inflow, 3 outflow), `velocity` (Float64 x3, w = 0),
-/// `pressure`, `density`, `tracer` (Float64), and the time as field data `TimeValue`.
+/// `pressure`, `density`, `tracer`, `mark` (Float64), and the time as field data `TimeValue`.
 pub(super) fn write_vtp<W: Write>(w: &mut W, s: &Snapshot) -> io::Result<()> {
     let n = s.id.len();
     w.write_all(b"<?xml version=\"1.0\"?>\n")?;
@@ -57,7 +57,7 @@ pub(super) fn write_vtp<W: Write>(w: &mut W, s: &Snapshot) -> io::Result<()> {
         w.write_all(b" 0\n")?;
     }
     close_array(w)?;
-    for (name, col) in [("pressure", &s.p), ("density", &s.rho), ("tracer", &s.tracer)] {
+    for (name, col) in [("pressure", &s.p), ("density", &s.rho), ("tracer", &s.tracer), ("mark", &s.mark)] {
         open_array(w, "Float64", name, 1)?;
         for x in col {
             write_vtk_f64(w, *x)?;

@@ -36,6 +36,8 @@ pub const WALL: [u8; 3] = [128, 128, 128];
 pub const INFLOW: [u8; 3] = [230, 80, 40];
 /// Outlet and pressure strips: light pink, outside viridis.
 pub const OUTFLOW: [u8; 3] = [230, 160, 200];
+/// Fluid the user marked: white, outside viridis and the flat colours, drawn over any field.
+pub const MARK: [u8; 3] = [250, 250, 250];
 /// The background: near-black, darker than viridis' low end.
 pub const BACKGROUND: [u8; 3] = [20, 20, 24];
 

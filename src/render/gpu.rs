@@ -91,8 +91,9 @@ pub struct Scene<'a> {
     pub arrows: Option<&'a ArrowField>,
 }
 
-/// The arrows' colour: white, over every colour of the map but its brightest yellow.
-pub const ARROW_COLOUR: [u8; 3] = [255, 255, 255];
+/// The arrows' colour: black over marked (white) fluid would vanish into neither; a light
+/// cyan shows over every colour of the map, over marks and over the background.
+pub const ARROW_COLOUR: [u8; 3] = [120, 230, 255];
 
 /// The legend bar's place in a viewport: at its right edge, 16 px wide, the middle 60 %.
 pub fn legend_rect(viewport: Rect) -> Rect {
@@ -234,8 +235,12 @@ impl Renderer {
         }
         for i in 0..s.len() {
             if s.kind[i] == Kind::Fluid {
-                let v = scene.values.get(i).map_or(f64::NAN, |v| *v as f64);
-                self.quads.push(disc(i, colormap::viridis(v, lo, hi)));
+                let c = if s.marked(i) {
+                    colormap::MARK
+                } else {
+                    colormap::viridis(scene.values.get(i).map_or(f64::NAN, |v| *v as f64), lo, hi)
+                };
+                self.quads.push(disc(i, c));
             }
         }
         if let Some(f) = scene.arrows {

@@ -20,6 +20,9 @@ pub struct Particles {
     pub kind: Vec<Kind>,
     /// Wall particles only: true where the wall is no-slip.
     pub no_slip: Vec<bool>,
+    /// Fluid marked by the user (the window's marking tool): kept for the particle's life,
+    /// independent of the tracer; no physics reads it.
+    pub mark: Vec<bool>,
     pub id: Vec<u64>,
     /// The id the next particle created gets (ids are never reused).
     pub next_id: u64,
@@ -78,6 +81,7 @@ impl Particles {
         self.tracer.push(q.tracer);
         self.kind.push(q.kind);
         self.no_slip.push(q.no_slip);
+        self.mark.push(false);
         self.id.push(id);
     }
 
@@ -102,6 +106,7 @@ impl Particles {
         }
         filter(&mut self.kind, keep);
         filter(&mut self.no_slip, keep);
+        filter(&mut self.mark, keep);
         filter(&mut self.id, keep);
     }
 
@@ -129,6 +134,7 @@ impl Particles {
         }
         permute_vec(&mut self.kind, order, &mut scratch.kinds);
         permute_vec(&mut self.no_slip, order, &mut scratch.flags);
+        permute_vec(&mut self.mark, order, &mut scratch.flags);
         permute_vec(&mut self.id, order, &mut scratch.ids);
     }
 
@@ -150,6 +156,7 @@ impl Particles {
             p: pick(&self.p),
             rho: pick(&self.rho),
             tracer: pick(&self.tracer),
+            mark: idx.iter().map(|&i| f64::from(u8::from(self.mark[i as usize]))).collect(),
         }
     }
 }

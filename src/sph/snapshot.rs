@@ -47,6 +47,8 @@ pub struct Snapshot {
     pub rho: Vec<f64>,
     /// Passive tracer C in [0, 1].
     pub tracer: Vec<f64>,
+    /// 1 for fluid the user marked, else 0 (may be empty in a snapshot built by hand: none).
+    pub mark: Vec<f64>,
 }
 
 impl Snapshot {
@@ -55,5 +57,10 @@ impl Snapshot {
     }
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
+    }
+
+    /// Whether particle i is marked.
+    pub fn marked(&self, i: usize) -> bool {
+        self.mark.get(i).is_some_and(|&m| m != 0.0)
     }
 }

@@ -147,6 +147,13 @@ impl Panel {
 
         ui.separator();
         ui.horizontal(|ui| {
+            ui.checkbox(&mut self.marking, "mark water")
+                .on_hover_text("drag a box over the view: its water is drawn white for as long as it lives");
+            if ui.button("clear marks").clicked() {
+                actions.push(Action::Send(Command::ClearMarks));
+            }
+        });
+        ui.horizontal(|ui| {
             let n = self.probes.len();
             ui.label(format!("{n} probe{} (click the view)", if n == 1 { "" } else { "s" }));
             if ui.button("clear").clicked() {
@@ -159,7 +166,7 @@ impl Panel {
         }
         ui.separator();
         ui.small(
-            "drag: pan · wheel: zoom · click: probe · space: pause · R: reset · S: screenshot · Ctrl+Q: quit",
+            "drag: pan (or mark) · wheel: zoom · click: probe · space: pause · R: reset · S: screenshot · Ctrl+Q: quit",
         );
     }
 

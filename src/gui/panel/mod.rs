@@ -88,6 +88,9 @@ pub(crate) struct Panel {
     arrow_style: ArrowStyle,
     arrows: Option<(ArrowKey, ArrowField)>,
     arrows_at: Instant,
+    /// The marking tool: whether a drag marks fluid (instead of panning), and where it began.
+    marking: bool,
+    mark_from: Option<egui::Pos2>,
 }
 
 impl Panel {
@@ -137,6 +140,8 @@ impl Panel {
             arrow_style: opts.arrows.unwrap_or_default(),
             arrows: None,
             arrows_at: Instant::now(),
+            marking: false,
+            mark_from: None,
         }
     }
 
@@ -207,7 +212,7 @@ impl Panel {
             .exact_size(210.0)
             .frame(panel_frame)
             .show(ui, |ui| self.plots(ui));
-        egui::CentralPanel::no_frame().show(ui, |ui| self.particle_view(ui, frame));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.particle_view(ui, frame, actions));
         self.write_readout(frame, false);
     }
 }

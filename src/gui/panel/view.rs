@@ -5,19 +5,41 @@ use egui::{Color32, Sense};
 
 use super::super::fit_rect;
 use super::super::plots::Probe;
-use super::Panel;
+use super::{Action, Panel};
+use crate::app::Command;
 use crate::app::Frame;
 use crate::diagnostics::Interpolator;
 use crate::render::gpu::legend_rect;
+use crate::sph::Kind;
 
 impl Panel {
-    pub(super) fn particle_view(&mut self, ui: &mut egui::Ui, frame: Option<&Frame>) {
+    pub(super) fn particle_view(
+        &mut self,
+        ui: &mut egui::Ui,
+        frame: Option<&Frame>,
+        actions: &mut Vec<Action>,
+    ) {
         let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.central = rect;
         let ppp = ui.ctx().pixels_per_point();
         let vp = [rect.min.x * ppp, rect.min.y * ppp, rect.width() * ppp, rect.height() * ppp];
         let fit = fit_rect(vp);
-        if resp.dragged() {
+        // Marking: a drag spans a box, whose fluid is marked when it is let go.
+        if self.marking {
+            let to_world =
+                |p: egui::Pos2| self.view.transform(fit).to_world([(p.x * ppp) as f64, (p.y * ppp) as f64]);
+            if resp.drag_started() {
+                self.mark_from = resp.interact_pointer_pos();
+            }
+            if resp.drag_stopped()
+                && let (Some(a), Some(b)) = (self.mark_from.take(), resp.interact_pointer_pos())
+            {
+                let (wa, wb) = (to_world(a), to_world(b));
+                let x = [wa[0].min(wb[0]), wa[0].max(wb[0])];
+                let y = [wa[1].min(wb[1]), wa[1].max(wb[1])];
+                actions.push(Action::Send(Command::Mark { x, y }));
+            }
+        } else if resp.dragged() {
             let d = resp.drag_delta() * ppp;
             self.view.pan_by(fit, [d.x as f64, d.y as f64]);
         }
@@ -44,6 +66,14 @@ impl Panel {
             self.probes.push(probe);
         }
         let painter = ui.painter_at(rect);
+        if let (true, Some(a), Some(b)) = (self.marking, self.mark_from, resp.interact_pointer_pos()) {
+            painter.rect_stroke(
+                egui::Rect::from_two_pos(a, b),
+                0.0,
+                egui::Stroke::new(1.5, Color32::WHITE),
+                egui::StrokeKind::Middle,
+            );
+        }
         let t = self.view.transform(fit);
         for (k, pr) in self.probes.iter().enumerate() {
             let q = t.to_px(pr.at);
@@ -113,7 +143,16 @@ impl Panel {
             Color32::LIGHT_GRAY,
         );
         self.update_arrows(f, &t, fit);
-        if let Some(line) = self.arrow_legend() {
+        let marked = (0..f.snapshot.len())
+            .filter(|&i| f.snapshot.marked(i) && f.snapshot.kind[i] == Kind::Fluid)
+            .count();
+        let lines: Vec<String> = self
+            .arrow_legend()
+            .into_iter()
+            .chain((marked > 0).then(|| format!("white: marked water ({marked} particles)")))
+            .collect();
+        if !lines.is_empty() {
+            let line = lines.join("   ");
             painter.text(
                 rect.left_bottom() + egui::vec2(8.0, -6.0),
                 egui::Align2::LEFT_BOTTOM,

@@ -218,6 +218,35 @@ impl Solver {
         self.wall_contacts
     }
 
+    /// Marks the fluid particles inside the box x in [x0, x1], y in [y0, y1] (m), which keep
+    /// the mark for their life (they are drawn in the mark's colour, and counted); returns how
+    /// many were marked now.
+    pub fn mark_fluid_in(&mut self, x: [f64; 2], y: [f64; 2]) -> usize {
+        let (ax, ay) = (self.grid.ax, self.grid.ay);
+        let p = &mut self.parts;
+        let mut n = 0;
+        for i in 0..p.len() {
+            let (px, py) = (ax.wrap(p.x[i]), ay.wrap(p.y[i]));
+            if p.kind[i] == Kind::Fluid && !p.mark[i] && px >= x[0] && px <= x[1] && py >= y[0] && py <= y[1]
+            {
+                p.mark[i] = true;
+                n += 1;
+            }
+        }
+        n
+    }
+
+    /// Removes every mark.
+    pub fn clear_marks(&mut self) {
+        self.parts.mark.iter_mut().for_each(|m| *m = false);
+    }
+
+    /// Marked fluid particles now.
+    pub fn marked(&self) -> usize {
+        let p = &self.parts;
+        (0..p.len()).filter(|&i| p.mark[i] && p.kind[i] == Kind::Fluid).count()
+    }
+
     pub fn snapshot(&self) -> Snapshot {
         let mut s = self.parts.snapshot(self.t, self.step);
         // Between list rebuilds positions run on past a periodic side (see `keeps_lists`).

@@ -523,6 +523,39 @@ mod tests {
         assert!(e.what.contains("left the domain through its top side"), "{}", e.what);
     }
 
+    /// Marks belong to particles: the fluid in a box is marked (walls in it are not), the same
+    /// particles (by id) stay marked over steps that sort and reorder them, in the snapshot's
+    /// `mark` column too, a second mark of the same box adds none, and clearing removes all.
+    #[test]
+    fn marks_follow_their_particles() {
+        // A narrow tank with its jet: the particles are sorted anew every step.
+        let set =
+            ["domain.x=[-0.1,0.1]".to_string(), "fluid.blocks=[{x=[-0.1,0.1],y=[0.0,0.2]}]".to_string()];
+        let sc = crate::scene::load("tank-bottom-jet", &set).unwrap().scene;
+        let mut s = Solver::new(&sc);
+        let n = s.mark_fluid_in([-1.0, -0.05], [-1.0, 0.1]);
+        let ids = |s: &Solver| {
+            let snap = s.snapshot();
+            let mut v: Vec<u64> = (0..snap.len()).filter(|&i| snap.marked(i)).map(|i| snap.id[i]).collect();
+            v.sort();
+            v
+        };
+        let before = ids(&s);
+        assert!(n > 0 && before.len() == n, "{n} marked, {} in the snapshot", before.len());
+        let snap = s.snapshot();
+        assert!(
+            (0..snap.len()).all(|i| !snap.marked(i) || snap.kind[i] == Kind::Fluid),
+            "walls are not marked"
+        );
+        s.run_to(0.01).unwrap();
+        assert!(s.steps() > 5);
+        assert_eq!(ids(&s), before);
+        assert_eq!(s.mark_fluid_in([-1.0, -0.05], [-1.0, 0.1]), 0, "already marked");
+        s.clear_marks();
+        assert_eq!(s.marked(), 0);
+        assert!(ids(&s).is_empty());
+    }
+
     /// A still tank needs no contact over its first acoustic crossings; a particle driven at
     /// the bed at 1 m/s from 0.01 dx above it is held off it by the next step, and counted.
     #[test]
