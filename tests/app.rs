@@ -118,15 +118,26 @@ fn step_until(app: &SolverThread, pred: impl Fn(&jetsph::app::Frame) -> bool) ->
     panic!("never got there");
 }
 
-/// The jet commands change the running simulation (velocity, then the nozzle's place), and
-/// the scene saved afterwards, with those changes as its schedule, replays the session bit
-/// for bit in a headless run.
+/// The jet commands change the running simulation (velocity, then the nozzle's place), marks
+/// are made, cleared and made again, and the scene saved afterwards, with those changes as
+/// its schedule and its marks, replays the session bit for bit in a headless run, the marked
+/// particles included.
 #[test]
 fn jet_commands_and_the_saved_scene_replays_the_session() {
     let app = SolverThread::spawn(small_jet(), Options { paused: true, ..Options::default() }).unwrap();
     let f0 = app.wait_frame(WAIT).unwrap();
     assert_eq!(f0.stats.jet_velocity, Some(0.1));
     assert!(f0.stats.jet_position.unwrap().abs() <= 0.002 + 1e-12, "{:?}", f0.stats.jet_position);
+    app.send(Command::Mark { x: [0.1, 0.16], y: [-0.08, 0.0] });
+    let f = app.wait_frame(WAIT).unwrap();
+    let marked = |s: &jetsph::sph::Snapshot| (0..s.len()).filter(|&i| s.marked(i)).count();
+    assert!(marked(&f.snapshot) > 0);
+    step_until(&app, |f| f.stats.steps == 20);
+    app.send(Command::ClearMarks);
+    assert_eq!(marked(&app.wait_frame(WAIT).unwrap().snapshot), 0);
+    step_until(&app, |f| f.stats.steps == 30);
+    app.send(Command::Mark { x: [0.0, 0.04], y: [0.0, 0.08] });
+    app.wait_frame(WAIT).unwrap();
     step_until(&app, |f| f.stats.steps == 40);
     app.send(Command::SetJetVelocity(0.15));
     let f = app.wait_frame(WAIT).unwrap();
@@ -156,6 +167,8 @@ fn jet_commands_and_the_saved_scene_replays_the_session() {
     assert_eq!(schedule.len(), 2, "{schedule:?}");
     assert_eq!(schedule[0].velocity, Some(0.15));
     assert_eq!(schedule[1].position, Some(0.03));
+    assert_eq!(saved.marks.len(), 3, "{:?}", saved.marks);
+    assert!(saved.marks[1].clear && saved.marks[0].t == 0.0 && saved.marks[2].t > saved.marks[1].t);
     let t_end = saved.time.t_end;
     assert!(t_end > f.stats.t && t_end <= f.stats.t + 0.05 + 1e-12);
     let last = step_until(&app, |f| f.stats.t >= t_end);
@@ -176,6 +189,8 @@ fn jet_commands_and_the_saved_scene_replays_the_session() {
     assert_eq!(a.u, b.u);
     assert_eq!(a.p, b.p);
     assert_eq!(a.tracer, b.tracer);
+    assert_eq!(a.mark, b.mark);
+    assert!(marked(a) > 0);
 }
 
 /// A state saved from the window loads back to the same particles; a run ahead from it

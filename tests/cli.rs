@@ -34,6 +34,14 @@ fn bad_input_gets_one_line_and_exit_2() {
     assert_bad_input(&["hydrostatic", "--no-window", "--threads", "0"], &["--threads"]);
     assert_bad_input(&["hydrostatic", "--no-window", "--arrows", "5"], &["--arrows", "8 to 400"]);
     assert_bad_input(
+        &["hydrostatic", "--no-window", "--set", "marks=[{t=0.0,x=[0.1,0.0],y=[0.0,0.1]}]"],
+        &["marks[0].x", "lo < hi"],
+    );
+    assert_bad_input(
+        &["hydrostatic", "--no-window", "--set", "marks=[{t=0.0,x=[0.0,0.1]}]"],
+        &["marks[0]", "clear"],
+    );
+    assert_bad_input(
         &["hydrostatic", "--no-window", "--arrows", "--arrow-speed", "0"],
         &["--arrow-speed", "positive"],
     );

@@ -17,7 +17,7 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySen
 
 use crate::render::field::{self, Field};
 use crate::run::Run;
-use crate::scene::{JetChange, Scene};
+use crate::scene::{JetChange, MarkChange, Scene};
 use crate::sph::{JetExit, Kind, Snapshot};
 
 /// What the GUI (or a test) asks of the solver thread. Applied between steps, in order.
@@ -59,7 +59,7 @@ pub enum Command {
     /// Remove every mark.
     ClearMarks,
     /// Reply with the scene as it would replay this session: the changes made so far as its
-    /// jet schedule, its end time the next output time (a headless run of it ends where the
+    /// jet schedule and its marks, its end time the next output time (a headless run of it ends where the
     /// session is when stepped on to that time).
     SaveScene(Sender<Scene>),
     /// End the thread.
@@ -272,6 +272,8 @@ struct Worker {
     /// Set-point changes waiting for the end of the next step, and those applied.
     pending: Vec<JetChange>,
     applied: Vec<JetChange>,
+    /// Marks made (and cleared) in this session, at the times they were made.
+    marks: Vec<MarkChange>,
     message: Option<String>,
     /// The fluid mass at the run's t = 0 (kg/m), which a saved state keeps for its books.
     mass_initial: f64,
@@ -298,6 +300,7 @@ impl Worker {
             run,
             pending: Vec::new(),
             applied: Vec::new(),
+            marks: Vec::new(),
             message: None,
             status: if opts.paused { Status::Paused } else { Status::Running },
             opts,
@@ -423,10 +426,14 @@ impl Worker {
             Command::SaveAt(t, path) => self.save_at = Some((t, path)),
             Command::Mark { x, y } => {
                 let n = self.run.solver_mut().mark_fluid_in(x, y);
+                let t = self.run.solver().time();
+                self.marks.push(MarkChange { t, x: Some(x), y: Some(y), clear: false });
                 self.message = Some(format!("marked {n} particles ({} in all)", self.run.solver().marked()));
             }
             Command::ClearMarks => {
                 self.run.solver_mut().clear_marks();
+                let t = self.run.solver().time();
+                self.marks.push(MarkChange { t, x: None, y: None, clear: true });
                 self.message = None;
             }
             Command::RunAhead(t) => {
@@ -515,6 +522,9 @@ impl Worker {
             all.sort_by(|a, b| a.t.total_cmp(&b.t));
             j.schedule = all;
         }
+        // The scene's own marks, then the session's, in time order (stable, as above).
+        s.marks.extend(self.marks.iter().copied());
+        s.marks.sort_by(|a, b| a.t.total_cmp(&b.t));
         s
     }
 
@@ -548,6 +558,7 @@ impl Worker {
         self.save_at = None;
         self.pending.clear();
         self.applied.clear();
+        self.marks.clear();
         self.message = None;
         self.generation += 1;
         if matches!(self.status, Status::Unstable(_)) {

@@ -39,6 +39,26 @@ pub struct Scene {
     /// a free jet, which entrains ambient fluid through them).
     #[serde(default)]
     pub pressure: Vec<Outflow>,
+    /// Marks made on the water during the run, in time order (the window's marking tool,
+    /// `--mark`): no physics reads them; marked water is drawn white and written as `mark`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub marks: Vec<MarkChange>,
+}
+
+/// At simulated time `t`, mark the fluid in the box `x` by `y` (m), or clear every mark.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkChange {
+    /// When (simulated s).
+    pub t: f64,
+    /// The box, [x0, x1] and [y0, y1] (m): both, or neither where `clear`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<[f64; 2]>,
+    /// Clear every mark instead.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub clear: bool,
 }
 
 /// A side of the domain, by name.

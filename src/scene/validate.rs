@@ -59,6 +59,7 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
     if scene.name.trim().is_empty() {
         bad("name", "must not be empty".into())?;
     }
+    validate_marks(scene)?;
 
     // Resolution: everything else is measured in dx and h.
     let res = &scene.resolution;
@@ -312,6 +313,36 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
 /// resolved (its shear layers are a kernel wide) and its momentum flux comes out wrong.
 pub const MIN_SLOT_LANES: f64 = 4.0;
 
+/// A time `t` of a list in time order from 0, after `t_prev` (which it becomes).
+fn in_time_order(field: &str, t: f64, t_prev: &mut f64) -> Result<(), Invalid> {
+    if !(t.is_finite() && t >= *t_prev) {
+        bad(field, format!("must be >= 0 s and in time order, >= {t_prev} (got {t})"))?;
+    }
+    *t_prev = t;
+    Ok(())
+}
+
+/// Marks: in time order from t = 0, each a box with x0 < x1 and y0 < y1 or a clear.
+fn validate_marks(scene: &Scene) -> Result<(), (String, String)> {
+    let mut t_prev = 0.0;
+    for (i, m) in scene.marks.iter().enumerate() {
+        let f = |k: &str| format!("marks[{i}].{k}");
+        in_time_order(&f("t"), m.t, &mut t_prev)?;
+        match (m.x, m.y, m.clear) {
+            (None, None, true) => {}
+            (Some(x), Some(y), false) => {
+                for (k, [lo, hi]) in [("x", x), ("y", y)] {
+                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                        bad(&f(k), format!("must be [lo, hi] with lo < hi, in metres (got [{lo}, {hi}])"))?;
+                    }
+                }
+            }
+            _ => bad(&format!("marks[{i}]"), "must give both x and y (a box), or clear = true alone".into())?,
+        }
+    }
+    Ok(())
+}
+
 /// The nozzle: a resolved slot of whole particle spacings on a side that can hold it, inside
 /// its side, a schedule in time order within the allowed ranges.
 fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
@@ -411,10 +442,7 @@ fn validate_jet(scene: &Scene) -> Result<(), Invalid> {
     let mut t_prev = 0.0;
     for (i, c) in j.schedule.iter().enumerate() {
         let f = |k: &str| format!("jet.schedule[{i}].{k}");
-        if !(c.t.is_finite() && c.t >= t_prev) {
-            bad(&f("t"), format!("must be >= 0 s and in time order, >= {t_prev} (got {})", c.t))?;
-        }
-        t_prev = c.t;
+        in_time_order(&f("t"), c.t, &mut t_prev)?;
         if let Some(v) = c.velocity
             && let Err(e) = limits.check_velocity(v)
         {

@@ -41,7 +41,7 @@ impl Solver {
             CellGrid::new(axis(d.x[0], d.x[1], d.left, d.right), axis(d.y[0], d.y[1], d.bottom, d.top));
         let integrator = scene.time.integrator;
         let n_fluid0 = parts.kind.iter().filter(|&&k| k == Kind::Fluid).count();
-        Solver {
+        let mut solver = Solver {
             parts,
             model,
             grid,
@@ -90,8 +90,13 @@ impl Solver {
             wall_layers,
             blocks: scene.fluid.blocks.clone(),
             next_change: 0,
+            marks: scene.marks.clone(),
+            next_mark: 0,
             notes: Vec::new(),
-        }
+        };
+        // Marks at t = 0 are on the first snapshot.
+        solver.apply_marks();
+        solver
     }
 }
 

@@ -169,6 +169,9 @@ pub struct Solver {
     blocks: Vec<Block>,
     /// The schedule's next change to apply.
     next_change: usize,
+    /// The scene's marks, and the next to apply.
+    marks: Vec<crate::scene::MarkChange>,
+    next_mark: usize,
     /// What the solver changed on its own (the sound speed following the jet), for the user.
     notes: Vec<String>,
 }
@@ -239,6 +242,23 @@ impl Solver {
     /// Removes every mark.
     pub fn clear_marks(&mut self) {
         self.parts.mark.iter_mut().for_each(|m| *m = false);
+    }
+
+    /// Applies the scene's marks due by now (at the start of a step, as the window applies
+    /// its own between steps).
+    pub(super) fn apply_marks(&mut self) {
+        while let Some(m) = self.marks.get(self.next_mark).copied() {
+            if m.t > self.t + 1e-12 {
+                return;
+            }
+            match (m.x, m.y) {
+                (Some(x), Some(y)) if !m.clear => {
+                    self.mark_fluid_in(x, y);
+                }
+                _ => self.clear_marks(),
+            }
+            self.next_mark += 1;
+        }
     }
 
     /// Marked fluid particles now.

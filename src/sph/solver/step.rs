@@ -249,6 +249,7 @@ impl Solver {
             Some(t) if t < t_max => t,
             _ => t_max,
         };
+        self.apply_marks();
         let t1 = std::time::Instant::now();
         self.follow_sound_speed();
         self.finish_lane_ramps();
