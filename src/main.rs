@@ -384,6 +384,7 @@ fn run_with_frames(
 ) -> Result<headless::RunReport, String> {
     use jetsph::render::frames::{FrameWriter, Style};
     let style = Style {
+        name: scene.name.clone(),
         field: cli.field,
         range: cli.range,
         radius: 0.5 * scene.resolution.dx,

@@ -8,6 +8,7 @@ use jetsph::render::VIRIDIS;
 use jetsph::render::arrows::{Arrow, ArrowField};
 use jetsph::render::colormap::{self, BACKGROUND, INFLOW, MARK, WALL};
 use jetsph::render::gpu::{ARROW_COLOUR, Gpu, Offscreen, Scene, legend_rect};
+use jetsph::render::legend::Labels;
 use jetsph::render::view::View;
 use jetsph::sph::{Kind, Snapshot};
 
@@ -68,6 +69,7 @@ fn offscreen_pixels() {
             radius: 0.04,
             legend: Some(legend),
             arrows: None,
+            labels: None,
         })
         .unwrap();
     assert_eq!((img.width, img.height), (w, h));
@@ -138,6 +140,7 @@ fn arrows_point_along_the_flow() {
             radius: 0.01,
             legend: None,
             arrows: Some(&field),
+            labels: None,
         })
         .unwrap();
     // (along, across) pixels from an arrow's middle, along its direction (screen y is down).
@@ -154,5 +157,61 @@ fn arrows_point_along_the_flow() {
         assert_eq!(px(at, dir, 5.0, -4.0), ARROW_COLOUR, "beside the head's base, {dir:?}");
         assert_eq!(px(at, dir, -8.0, 4.0), BACKGROUND, "beside the shaft, {dir:?}");
         assert_eq!(px(at, dir, 20.0, 0.0), BACKGROUND, "beyond the tip, {dir:?}");
+    }
+}
+
+/// An offscreen frame carries the legend's words: the heading at the top left, the field's
+/// title over the bar, the range beside it and the arrows' and marks' line at the bottom left,
+/// each where the window puts it; a frame without labels has none of them.
+#[test]
+fn frames_carry_the_legends_words() {
+    let Some(gpu) = gpu() else { return };
+    let s = Snapshot::default();
+    let (w, h) = (480, 320);
+    let mut off = Offscreen::new(&gpu.device, &gpu.queue, [w, h]);
+    let transform = View::new(([0.0, 1.0], [0.0, 1.0])).transform([0.0, 0.0, 400.0, 320.0]);
+    let bar = legend_rect([0.0, 0.0, w as f32, h as f32]);
+    let labels = Labels {
+        title: "speed (m/s)".into(),
+        range: (0.0, 1.0),
+        heading: "tank-bottom-jet  t = 1.200 s".into(),
+        arrows: Some(Labels::arrow_line(0.9)),
+        marked: 12,
+    };
+    assert_eq!(
+        labels.bottom_line().as_deref(),
+        Some("arrows: full length 0.900 m/s, length ~ sqrt(speed)   white: marked water (12 particles)")
+    );
+    let mut frame = |labels: Option<&Labels>| {
+        off.render(&Scene {
+            snapshot: &s,
+            values: &[],
+            range: (0.0, 1.0),
+            transform,
+            radius: 0.01,
+            legend: Some(bar),
+            arrows: None,
+            labels,
+        })
+        .unwrap()
+    };
+    let (with, without) = (frame(Some(&labels)), frame(None));
+    // Pixels brighter than the background in a box (x0, y0, x1, y1).
+    let lit = |img: &jetsph::render::gpu::Image, [x0, y0, x1, y1]: [u32; 4]| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.pixel(x, y)[0] > 100)
+            .count()
+    };
+    let (bx, by, bw) = (bar[0] as u32, bar[1] as u32, bar[2] as u32);
+    let places = [
+        ("heading", [8, 6, 200, 24]),
+        ("title", [bx.saturating_sub(40), by.saturating_sub(26), bx + bw + 40, by.saturating_sub(8)]),
+        ("high end", [bx + bw + 4, by.saturating_sub(6), (bx + bw + 60).min(w), by + 6]),
+        ("bottom line", [8, h - 22, 300, h - 4]),
+    ];
+    for (what, b) in places {
+        assert!(lit(&with, b) > 10, "no {what} in the frame: {} lit pixels", lit(&with, b));
+        assert_eq!(lit(&without, b), 0, "{what} without labels");
     }
 }

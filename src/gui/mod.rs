@@ -18,7 +18,9 @@ use winit::window::{Window, WindowId};
 use crate::app::{Command, Frame, Options as AppOptions, SolverThread};
 use crate::render::arrows::ArrowField;
 use crate::render::field::Field;
-use crate::render::gpu::{Gpu, Offscreen, Renderer, Scene as DrawScene, begin_particle_pass, legend_rect};
+use crate::render::gpu::{
+    Gpu, Offscreen, Renderer, Scene as DrawScene, begin_overlay_pass, begin_particle_pass, legend_rect,
+};
 use crate::scene::Loaded;
 use panel::{Action, Panel};
 
@@ -242,6 +244,7 @@ impl App {
                     radius: self.panel.radius,
                     legend: Some(legend_rect(vp)),
                     arrows: self.panel.arrow_field(),
+                    labels: None,
                 },
                 size,
             );
@@ -262,18 +265,7 @@ impl App {
             }
         }
         {
-            let mut pass = enc
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-                    })],
-                    ..Default::default()
-                })
-                .forget_lifetime();
+            let mut pass = begin_overlay_pass(&mut enc, &view, "egui");
             egui.render(&mut pass, &jobs, &screen);
         }
         cmds.push(enc.finish());
@@ -310,6 +302,7 @@ fn screenshot(gfx: &mut Gfx, panel: &Panel, frame: Option<&Frame>) -> Result<std
         radius: panel.radius,
         legend: Some(legend_rect(vp)),
         arrows: arrows.as_ref(),
+        labels: Some(&panel.labels(f, arrows.as_ref())),
     })?;
     let path = std::path::PathBuf::from(format!("jetsph-{}-t{:08.4}.png", f.scene_name, f.stats.t));
     img.write_png(&path)?;

@@ -5,12 +5,15 @@ use std::path::{Path, PathBuf};
 use super::arrows::{ArrowField, ArrowStyle};
 use super::field::{self, Field};
 use super::gpu::{Gpu, Image, Offscreen, Scene, legend_rect};
+use super::legend::{self, Labels};
 use super::view::View;
 use crate::sph::Snapshot;
 
 /// How frames look.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Style {
+    /// The scene's name, for the legend's heading.
+    pub name: String,
     pub field: Field,
     /// Fixed colour range; None: automatic per frame.
     pub range: Option<(f64, f64)>,
@@ -38,6 +41,13 @@ pub fn render(
     let fit = [0.0, 0.0, size[0] as f32 - 90.0, size[1] as f32];
     let transform = view.transform(fit);
     let arrows = style.arrows.map(|a| ArrowField::sample(s, style.h, 2.0 * style.radius, &transform, fit, a));
+    let labels = Labels {
+        title: legend::title(style.field),
+        range,
+        heading: format!("{}  t = {:.3} s", style.name, s.t),
+        arrows: arrows.as_ref().map(|a| Labels::arrow_line(a.speed)),
+        marked: legend::marked_fluid(s),
+    };
     off.render(&Scene {
         snapshot: s,
         values,
@@ -46,6 +56,7 @@ pub fn render(
         radius: style.radius,
         legend: Some(legend_rect(rect)),
         arrows: arrows.as_ref(),
+        labels: Some(&labels),
     })
 }
 

@@ -5,6 +5,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::arrows::ArrowField;
 use super::colormap::{self, BACKGROUND};
+use super::legend::Labels;
 use super::view::{Rect, Transform};
 use super::viridis::VIRIDIS;
 use crate::sph::{Kind, Snapshot};
@@ -89,6 +90,8 @@ pub struct Scene<'a> {
     pub legend: Option<Rect>,
     /// Velocity arrows over the particles ([`ArrowField::sample`]); None: none.
     pub arrows: Option<&'a ArrowField>,
+    /// Offscreen: the legend's words, painted over the frame (the window paints its own).
+    pub labels: Option<&'a Labels>,
 }
 
 /// The arrows' colour: black over marked (white) fluid would vanish into neither; a light
@@ -122,6 +125,26 @@ pub fn begin_particle_pass<'a>(
         })],
         ..Default::default()
     })
+}
+
+/// A render pass over what `view` holds (egui's, on top of the particles), with no lifetime
+/// tied to the encoder (as egui's renderer takes it).
+pub fn begin_overlay_pass(
+    enc: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    label: &str,
+) -> wgpu::RenderPass<'static> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+        })],
+        ..Default::default()
+    })
+    .forget_lifetime()
 }
 
 /// The pipeline, its view uniform and a growable instance buffer.
@@ -342,6 +365,8 @@ pub struct Offscreen {
     device: wgpu::Device,
     queue: wgpu::Queue,
     renderer: Renderer,
+    /// The legend's painter, made with the first frame that has labels.
+    text: Option<(egui::Context, egui_wgpu::Renderer)>,
     texture: wgpu::Texture,
     readback: wgpu::Buffer,
     size: [u32; 2],
@@ -360,6 +385,7 @@ impl Offscreen {
             device: device.clone(),
             queue: queue.clone(),
             renderer,
+            text: None,
             texture,
             readback,
             size,
@@ -411,6 +437,11 @@ impl Offscreen {
             let mut pass = begin_particle_pass(&mut enc, &view);
             self.renderer.draw(&mut pass);
         }
+        let mut cmds = Vec::new();
+        if let Some(labels) = scene.labels {
+            cmds = self.paint_labels(labels, &view, &mut enc);
+        }
+        let (device, queue) = (&self.device, &self.queue);
         enc.copy_texture_to_buffer(
             self.texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -423,7 +454,8 @@ impl Offscreen {
             },
             wgpu::Extent3d { width: self.size[0], height: self.size[1], depth_or_array_layers: 1 },
         );
-        queue.submit([enc.finish()]);
+        cmds.push(enc.finish());
+        queue.submit(cmds);
         let slice = self.readback.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -441,5 +473,42 @@ impl Offscreen {
         }
         self.readback.unmap();
         Ok(Image { width: self.size[0], height: self.size[1], rgba })
+    }
+
+    /// Paints `labels` with egui over `view` (the whole frame, at one point a pixel, the
+    /// colour bar where [`legend_rect`] puts it); returns egui's buffer uploads to submit first.
+    fn paint_labels(
+        &mut self,
+        labels: &Labels,
+        view: &wgpu::TextureView,
+        enc: &mut wgpu::CommandEncoder,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let (device, queue) = (&self.device, &self.queue);
+        let (ctx, egui) = self.text.get_or_insert_with(|| {
+            (egui::Context::default(), egui_wgpu::Renderer::new(device, OFFSCREEN_FORMAT, Default::default()))
+        });
+        let (w, h) = (self.size[0] as f32, self.size[1] as f32);
+        let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w, h));
+        let raw = egui::RawInput { screen_rect: Some(screen), ..Default::default() };
+        let out = ctx.run_ui(raw, |ui| {
+            labels.paint(ui.painter(), screen, legend_rect([0.0, 0.0, w, h]));
+        });
+        let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        for (id, deltas) in &out.textures_delta.set {
+            for delta in deltas {
+                egui.update_texture(device, queue, *id, delta);
+            }
+        }
+        let desc =
+            egui_wgpu::ScreenDescriptor { size_in_pixels: self.size, pixels_per_point: out.pixels_per_point };
+        let cmds = egui.update_buffers(device, queue, enc, &jobs, &desc);
+        {
+            let mut pass = begin_overlay_pass(enc, view, "legend");
+            egui.render(&mut pass, &jobs, &desc);
+        }
+        for id in &out.textures_delta.free {
+            egui.free_texture(id);
+        }
+        cmds
     }
 }

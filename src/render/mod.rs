@@ -12,3 +12,5 @@ pub use viridis::VIRIDIS;
 pub mod frames;
 #[cfg(feature = "gui")]
 pub mod gpu;
+#[cfg(feature = "gui")]
+pub mod legend;

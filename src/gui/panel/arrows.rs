@@ -92,10 +92,4 @@ impl Panel {
         );
         self.arrows = Some((key, f));
     }
-
-    /// The legend's line for the arrows, where drawn.
-    pub(super) fn arrow_legend(&self) -> Option<String> {
-        let f = self.arrow_field()?;
-        Some(format!("arrows: full length {} m/s, length ~ sqrt(speed)", super::view::fmt(f.speed)))
-    }
 }

@@ -9,8 +9,9 @@ use super::{Action, Panel};
 use crate::app::Command;
 use crate::app::Frame;
 use crate::diagnostics::Interpolator;
+use crate::render::arrows::ArrowField;
 use crate::render::gpu::legend_rect;
-use crate::sph::Kind;
+use crate::render::legend::{self, Labels};
 
 impl Panel {
     pub(super) fn particle_view(
@@ -98,73 +99,19 @@ impl Panel {
             );
             return;
         };
-        let [lx, ly, lw, lh] = legend_rect(vp).map(|v| v / ppp);
-        let (lo, hi) = self.range();
-        let font = egui::FontId::monospace(12.0);
-        let x = lx + lw + 4.0;
-        painter.text(
-            egui::pos2(x, ly),
-            egui::Align2::LEFT_CENTER,
-            fmt(hi),
-            font.clone(),
-            Color32::LIGHT_GRAY,
-        );
-        painter.text(
-            egui::pos2(x, ly + 0.5 * lh),
-            egui::Align2::LEFT_CENTER,
-            fmt(0.5 * (lo + hi)),
-            font.clone(),
-            Color32::LIGHT_GRAY,
-        );
-        painter.text(
-            egui::pos2(x, ly + lh),
-            egui::Align2::LEFT_CENTER,
-            fmt(lo),
-            font.clone(),
-            Color32::LIGHT_GRAY,
-        );
-        let title = if f.field.unit().is_empty() {
-            f.field.name().to_string()
-        } else {
-            format!("{} ({})", f.field.name(), f.field.unit())
-        };
-        painter.text(
-            egui::pos2(lx + lw, ly - 10.0),
-            egui::Align2::CENTER_BOTTOM,
-            title,
-            egui::FontId::proportional(13.0),
-            Color32::LIGHT_GRAY,
-        );
-        painter.text(
-            rect.left_top() + egui::vec2(8.0, 6.0),
-            egui::Align2::LEFT_TOP,
-            format!("{}  t = {:.3} s", f.scene_name, f.stats.t),
-            egui::FontId::proportional(14.0),
-            Color32::LIGHT_GRAY,
-        );
         self.update_arrows(f, &t, fit);
-        let marked = (0..f.snapshot.len())
-            .filter(|&i| f.snapshot.marked(i) && f.snapshot.kind[i] == Kind::Fluid)
-            .count();
-        let lines: Vec<String> = self
-            .arrow_legend()
-            .into_iter()
-            .chain((marked > 0).then(|| format!("white: marked water ({marked} particles)")))
-            .collect();
-        if !lines.is_empty() {
-            let line = lines.join("   ");
-            painter.text(
-                rect.left_bottom() + egui::vec2(8.0, -6.0),
-                egui::Align2::LEFT_BOTTOM,
-                line,
-                egui::FontId::proportional(13.0),
-                Color32::LIGHT_GRAY,
-            );
+        self.labels(f, self.arrow_field()).paint(&painter, rect, legend_rect(vp).map(|v| v / ppp));
+    }
+
+    /// The legend's words for frame `f` with `arrows` drawn (the window's, and its
+    /// screenshots').
+    pub fn labels(&self, f: &Frame, arrows: Option<&ArrowField>) -> Labels {
+        Labels {
+            title: legend::title(f.field),
+            range: self.range(),
+            heading: format!("{}  t = {:.3} s", f.scene_name, f.stats.t),
+            arrows: arrows.map(|a| Labels::arrow_line(a.speed)),
+            marked: legend::marked_fluid(&f.snapshot),
         }
     }
-}
-
-/// A legend number: 3 significant digits, scientific when very small or large.
-pub(super) fn fmt(v: f64) -> String {
-    if v == 0.0 || (1e-2..1e4).contains(&v.abs()) { format!("{v:.3}") } else { format!("{v:.2e}") }
 }
