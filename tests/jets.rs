@@ -342,7 +342,11 @@ fn free_jet_matches_bickley() {
 #[ignore = "slow tier: 60 s of the free jet; its target is not met"]
 fn free_jet_volume_flux_grows_as_bickleys() {
     use jetsph::diagnostics::jet::{MeanProfiles, bickley_volume_flux, fit_power_laws};
-    let sc = scene::load("free-jet", &[]).unwrap().scene;
+    // Overrides of the built-in scene (a wider box, say), as for `free_jet_matches_bickley`.
+    let set: Vec<String> = std::env::var("JETSPH_FREE_JET_SET")
+        .map(|s| s.split_whitespace().map(str::to_string).collect())
+        .unwrap_or_default();
+    let sc = scene::load("free-jet", &set).unwrap().scene;
     let jet = sc.jet.clone().unwrap();
     let (u0, b, nu, dx) = (jet.velocity, jet.width, sc.fluid.nu.unwrap(), sc.resolution.dx);
     let stations: Vec<f64> = (0..=10).map(|k| (10.0 + 2.0 * k as f64) * b).collect();
