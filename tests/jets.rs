@@ -336,8 +336,11 @@ fn free_jet_matches_bickley() {
 /// Measured (2026-12-22, 512 s on two cores): 0.2817 with x0 = 5.18 b, 15 % short of 1/3, and
 /// 0.2925 for Q alone. Q grows from 2.07 U0 b at 10 b to 2.88 at 20 b, then by 0.02-0.09 U0 b
 /// a station to 3.20 at 30 b: beyond 20 b the fluid the box's sides let in runs downstream
-/// beside the jet (cases/free-jet.toml), which the jet then draws in less. The target is not
-/// met, as the box's u_max and half-width exponents are not (`free_jet_matches_bickley`).
+/// beside the jet (cases/free-jet.toml), which the jet then draws in less. In a box twice as
+/// wide (JETSPH_FREE_JET_SET="domain.y=[-0.5,0.5] fluid.blocks=[{x=[0.0,1.0],y=[-0.5,0.5]}]",
+/// 12 min) Q runs 2.05 -> 2.97 U0 b over 10-30 b and the exponent is 0.4256 (x0 = -4.38 b):
+/// the box sets Q beyond 20 b. The target is not met, as the box's u_max and half-width
+/// exponents are not (`free_jet_matches_bickley`).
 #[test]
 #[ignore = "slow tier: 60 s of the free jet; its target is not met"]
 fn free_jet_volume_flux_grows_as_bickleys() {
