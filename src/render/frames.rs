@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use super::arrows::{ArrowField, ArrowStyle};
 use super::field::{self, Field};
 use super::gpu::{Gpu, Image, Offscreen, Scene, legend_rect};
-use super::legend::{self, Labels};
+use super::legend::Labels;
 use super::view::View;
 use crate::sph::Snapshot;
 
@@ -41,13 +41,7 @@ pub fn render(
     let fit = [0.0, 0.0, size[0] as f32 - 90.0, size[1] as f32];
     let transform = view.transform(fit);
     let arrows = style.arrows.map(|a| ArrowField::sample(s, style.h, 2.0 * style.radius, &transform, fit, a));
-    let labels = Labels {
-        title: legend::title(style.field),
-        range,
-        heading: format!("{}  t = {:.3} s", style.name, s.t),
-        arrows: arrows.as_ref().map(|a| Labels::arrow_line(a.speed)),
-        marked: legend::marked_fluid(s),
-    };
+    let labels = Labels::of(s, &style.name, style.field, range, arrows.as_ref());
     off.render(&Scene {
         snapshot: s,
         values,

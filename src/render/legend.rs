@@ -5,6 +5,7 @@
 
 use egui::{Align2, Color32, FontId, Painter, Pos2, Rect};
 
+use super::arrows::ArrowField;
 use super::field::Field;
 use crate::sph::{Kind, Snapshot};
 
@@ -24,6 +25,29 @@ pub struct Labels {
 }
 
 impl Labels {
+    /// The labels of snapshot `s` of scene `name`, coloured by `field` over `range`, with
+    /// `arrows` drawn over it (or none).
+    pub fn of(
+        s: &Snapshot,
+        name: &str,
+        field: Field,
+        range: (f64, f64),
+        arrows: Option<&ArrowField>,
+    ) -> Self {
+        let title = if field.unit().is_empty() {
+            field.name().to_string()
+        } else {
+            format!("{} ({})", field.name(), field.unit())
+        };
+        Labels {
+            title,
+            range,
+            heading: format!("{name}  t = {:.3} s", s.t),
+            arrows: arrows.map(|a| Labels::arrow_line(a.speed)),
+            marked: (0..s.len()).filter(|&i| s.marked(i) && s.kind[i] == Kind::Fluid).count(),
+        }
+    }
+
     /// The arrows' line for an arrow field drawn full length at `speed` (m/s).
     pub fn arrow_line(speed: f64) -> String {
         format!("arrows: full length {} m/s, length ~ sqrt(speed)", number(speed))
@@ -75,18 +99,4 @@ impl Labels {
 /// A legend number: three decimals, scientific when very small or large.
 pub fn number(v: f64) -> String {
     if v == 0.0 || (1e-2..1e4).contains(&v.abs()) { format!("{v:.3}") } else { format!("{v:.2e}") }
-}
-
-/// The field's name with its unit: "speed (m/s)", "tracer".
-pub fn title(field: Field) -> String {
-    if field.unit().is_empty() {
-        field.name().to_string()
-    } else {
-        format!("{} ({})", field.name(), field.unit())
-    }
-}
-
-/// The marked fluid particles of `s`.
-pub fn marked_fluid(s: &Snapshot) -> usize {
-    (0..s.len()).filter(|&i| s.marked(i) && s.kind[i] == Kind::Fluid).count()
 }

@@ -1,5 +1,5 @@
 //! The velocity arrows' controls, their sampling for the particle view (once a new frame, view
-//! or style, on the window's thread: the solver does nothing for them) and their legend line.
+//! or style, on the window's thread: the solver does nothing for them).
 
 use super::Panel;
 use crate::app::Frame;
@@ -28,7 +28,7 @@ impl Panel {
 
     /// The arrows sampled for the particle view, where on.
     pub fn arrow_field(&self) -> Option<&ArrowField> {
-        self.arrows_on.then_some(()).and(self.arrows.as_ref().map(|(_, f)| f))
+        if self.arrows_on { self.arrows.as_ref().map(|(_, f)| f) } else { None }
     }
 
     pub(super) fn arrow_controls(&mut self, ui: &mut egui::Ui) {

@@ -7,8 +7,8 @@ use super::Panel;
 
 impl Panel {
     /// The jet's centreline velocity, half-width and volume flux beside the probes' time
-    /// series; the probes
-    /// alone, across the whole strip, in a scene without a nozzle (no jet axis to plot along).
+    /// series; the probes alone, across the whole strip, in a scene without a nozzle (no jet
+    /// axis to plot along).
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         let h = (ui.available_height() - 4.0).max(60.0);
         if self.axis.is_none() {
@@ -18,45 +18,10 @@ impl Panel {
         ui.columns(4, |cols| {
             let p = &self.profile;
             let law = if p.effective_nu { "laminar law, nu = alpha h c0 / 8" } else { "laminar law" };
-            Plot::new("u_max")
-                .height(h)
-                .show_background(false)
-                .legend(Legend::default())
-                .x_axis_label("distance from the nozzle (m)")
-                .y_axis_label("centreline u (m/s)")
-                .show(&mut cols[0], |pl| {
-                    pl.line(Line::new("SPH", PlotPoints::from(p.u_max.clone())));
-                    pl.line(
-                        Line::new(law, PlotPoints::from(p.law_u_max.clone()))
-                            .style(LineStyle::dashed_loose()),
-                    );
-                });
-            Plot::new("half_width")
-                .height(h)
-                .show_background(false)
-                .legend(Legend::default())
-                .x_axis_label("distance from the nozzle (m)")
-                .y_axis_label("half-width (m)")
-                .show(&mut cols[1], |pl| {
-                    pl.line(Line::new("SPH", PlotPoints::from(p.half_width.clone())));
-                    pl.line(
-                        Line::new(law, PlotPoints::from(p.law_half_width.clone()))
-                            .style(LineStyle::dashed_loose()),
-                    );
-                });
-            Plot::new("volume_flux")
-                .height(h)
-                .show_background(false)
-                .legend(Legend::default())
-                .x_axis_label("distance from the nozzle (m)")
-                .y_axis_label("volume flux Q (m^2/s)")
-                .show(&mut cols[2], |pl| {
-                    pl.line(Line::new("SPH", PlotPoints::from(p.volume_flux.clone())));
-                    pl.line(
-                        Line::new(law, PlotPoints::from(p.law_volume_flux.clone()))
-                            .style(LineStyle::dashed_loose()),
-                    );
-                });
+            jet_plot(&mut cols[0], h, "u_max", "centreline u (m/s)", &p.u_max, law, &p.law_u_max);
+            jet_plot(&mut cols[1], h, "half_width", "half-width (m)", &p.half_width, law, &p.law_half_width);
+            let q = "volume flux Q (m^2/s)";
+            jet_plot(&mut cols[2], h, "volume_flux", q, &p.volume_flux, law, &p.law_volume_flux);
             self.probe_plot(&mut cols[3], h);
         });
     }
@@ -81,4 +46,26 @@ impl Panel {
                 }
             });
     }
+}
+
+/// One measure of the jet along its axis, `sph` beside the laminar `law` (dashed), `h` high.
+fn jet_plot(
+    ui: &mut egui::Ui,
+    h: f32,
+    id: &str,
+    y_label: &str,
+    sph: &[[f64; 2]],
+    law_name: &str,
+    law: &[[f64; 2]],
+) {
+    Plot::new(id)
+        .height(h)
+        .show_background(false)
+        .legend(Legend::default())
+        .x_axis_label("distance from the nozzle (m)")
+        .y_axis_label(y_label)
+        .show(ui, |pl| {
+            pl.line(Line::new("SPH", PlotPoints::from(sph.to_vec())));
+            pl.line(Line::new(law_name, PlotPoints::from(law.to_vec())).style(LineStyle::dashed_loose()));
+        });
 }

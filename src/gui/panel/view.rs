@@ -11,7 +11,7 @@ use crate::app::Frame;
 use crate::diagnostics::Interpolator;
 use crate::render::arrows::ArrowField;
 use crate::render::gpu::legend_rect;
-use crate::render::legend::{self, Labels};
+use crate::render::legend::Labels;
 
 impl Panel {
     pub(super) fn particle_view(
@@ -106,12 +106,6 @@ impl Panel {
     /// The legend's words for frame `f` with `arrows` drawn (the window's, and its
     /// screenshots').
     pub fn labels(&self, f: &Frame, arrows: Option<&ArrowField>) -> Labels {
-        Labels {
-            title: legend::title(f.field),
-            range: self.range(),
-            heading: format!("{}  t = {:.3} s", f.scene_name, f.stats.t),
-            arrows: arrows.map(|a| Labels::arrow_line(a.speed)),
-            marked: legend::marked_fluid(&f.snapshot),
-        }
+        Labels::of(&f.snapshot, &f.scene_name, f.field, self.range(), arrows)
     }
 }
