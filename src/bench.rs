@@ -28,7 +28,7 @@ pub struct BenchArgs {
     /// Smoothing length over particle spacing.
     #[arg(long, default_value_t = 1.33)]
     pub h_over_dx: f64,
-    /// Time integrator (symplectic, verlet or rk4).
+    /// Time integrator (dual, verlet, symplectic or rk4).
     #[arg(long, default_value = "verlet")]
     pub integrator: String,
     /// Instead of the lattice: run these scenes (built-in names or files), each from t = 0 as
@@ -243,8 +243,8 @@ pub fn check(args: &BenchArgs) -> Result<()> {
     if !(lo..=hi).contains(&args.h_over_dx) {
         bail!("--h-over-dx: must be in [{lo}, {hi}] (got {})", args.h_over_dx);
     }
-    if !matches!(args.integrator.as_str(), "symplectic" | "verlet" | "rk4") {
-        bail!("--integrator: must be symplectic, verlet or rk4 (got {})", args.integrator);
+    if !matches!(args.integrator.as_str(), "dual" | "verlet" | "symplectic" | "rk4") {
+        bail!("--integrator: must be dual, verlet, symplectic or rk4 (got {})", args.integrator);
     }
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         bail!("--seconds: must be > 0 (got {})", args.seconds);

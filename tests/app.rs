@@ -71,7 +71,9 @@ fn shown_field_values() {
     assert!(f.values.iter().all(|w| w.abs() < 1e-6));
 }
 
-/// Paced at 0.05 simulated seconds per wall second, the solver does not run ahead.
+/// Paced at 0.05 simulated seconds per wall second, the solver does not run ahead by more
+/// than the step it takes when the pace allows one (an advection step of the coarse jet is
+/// about 0.03 s).
 #[test]
 fn pacing_holds_the_real_time_factor() {
     let opts = Options { pace: Some(0.05), ..Options::default() };
@@ -80,7 +82,9 @@ fn pacing_holds_the_real_time_factor() {
     std::thread::sleep(Duration::from_millis(1500));
     let f = app.wait_frame(WAIT).unwrap();
     let wall = start.elapsed().as_secs_f64();
-    assert!(f.stats.t <= 0.05 * wall + 0.01, "t = {} after {wall} s", f.stats.t);
+    let (t, dt) = (f.stats.t, f.stats.dt);
+    assert!(t <= 0.05 * wall + dt + 1e-9, "t = {t} after {wall} s (step {dt} s)");
+    assert!(t >= 0.05 * wall - 2.0 * dt - 0.02, "t = {t} after {wall} s: behind the pace");
     assert!(f.stats.t > 0.0);
 }
 

@@ -4,23 +4,25 @@ mod common;
 
 use jetsph::headless::{self, RunOptions};
 
-fn run_with_threads(case: &str, set: &[&str], threads: usize) -> jetsph::sph::Snapshot {
+/// The last snapshot of `case` with `set` run on one and on two threads, asserted equal.
+fn same_on_one_and_two_threads(case: &str, set: &[&str]) -> jetsph::sph::Snapshot {
     let sc = common::load(case, set);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| headless::run(&sc, &RunOptions::default()).unwrap().last)
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| headless::run(&sc, &RunOptions::default()).unwrap().last)
+    };
+    let a = run(1);
+    assert_eq!(a, run(2), "{case}");
+    a
 }
 
 #[test]
 fn one_and_two_threads_give_identical_snapshots() {
     // Walls, gravity, a free surface and both density-gradient passes.
-    let a = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 1);
-    let b = run_with_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"], 2);
-    assert_eq!(a, b);
+    same_on_one_and_two_threads("dam-break", &["time.t_end=0.02", "resolution.dx=0.0125"]);
     // Inflow and outflow buffers: particles created and deleted.
-    let a = run_with_threads("open-channel", &["time.t_end=0.3"], 1);
-    let b = run_with_threads("open-channel", &["time.t_end=0.3"], 2);
+    let a = same_on_one_and_two_threads("open-channel", &["time.t_end=0.3"]);
     assert!(a.kind.contains(&jetsph::sph::Kind::Inflow));
-    assert_eq!(a, b);
     // A nozzle that speeds up and moves along its wall (lanes opened and closed), pressure
     // strips passing flow both ways.
     let jet = [
@@ -30,11 +32,12 @@ fn one_and_two_threads_give_identical_snapshots() {
         "fluid.blocks=[{x=[0.0,0.16],y=[-0.08,0.08]}]",
         "jet.schedule=[{t=0.1,velocity=0.15},{t=0.2,position=0.03}]",
     ];
-    let a = run_with_threads("free-jet", &jet, 1);
-    let b = run_with_threads("free-jet", &jet, 2);
-    assert_eq!(a, b);
+    same_on_one_and_two_threads("free-jet", &jet);
+    // Dual-criteria stepping (the default scene's): the frozen pairs of a narrow tank with its
+    // jet and open ends.
+    let tank = ["time.t_end=0.1", "domain.x=[-0.15,0.15]", "fluid.blocks=[{x=[-0.15,0.15],y=[0.0,0.2]}]"];
+    let a = same_on_one_and_two_threads("tank-bottom-jet", &tank);
+    assert!(a.kind.contains(&jetsph::sph::Kind::Inflow));
     // Periodic boundaries and particle shifting.
-    let a = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 1);
-    let b = run_with_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"], 2);
-    assert_eq!(a, b);
+    same_on_one_and_two_threads("taylor-green", &["time.t_end=0.02", "resolution.dx=0.025"]);
 }

@@ -326,9 +326,14 @@ fn shifting_leaves_buffers_alone() {
 /// H, its worst at t = 13.5 s, 0.02 % of H past its 1 % bound; at CFL 0.4 (939 s) 0.9928 H at
 /// worst. At the scene's CFL 0.45 (2026-12-22, one thread, 4394 s beside other work): the count
 /// within 0.30 %, the level 0.9921-1.0000 H (worst at t = 43.5 s), the far level 0.9825 H at
-/// worst, mass booked to 5.5e-12 kg/m. (Measurements: docs/notes/2026-12-21-tank-long-run.md, docs/notes/2026-12-22-tank-cfl.md.)
+/// worst, mass booked to 5.5e-12 kg/m. Under the scene's dual-criteria stepping at CFL 0.45
+/// (2026-12-22, 408 s on two cores): with tau = 700 h / c0 the count within 0.41 %, the level
+/// 0.9906-1.0000 H (worst at t = 12 s), the far level 0.9831 H at worst, mass booked to
+/// 1.1e-11 kg/m; with tau = 1000 the level reached 0.9896 H at t = 9.5 s. (Measurements:
+/// docs/notes/2026-12-21-tank-long-run.md, docs/notes/2026-12-22-tank-cfl.md,
+/// docs/notes/2026-12-22-dual-criteria.md.)
 #[test]
-#[ignore = "slow tier: 50 flow-through times, about 15 minutes"]
+#[ignore = "slow tier: 50 flow-through times, about 7 minutes"]
 fn tank_bottom_jet_fifty_flow_through_times() {
     tank_bottom_jet_long_run(50.0);
 }

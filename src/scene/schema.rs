@@ -384,6 +384,10 @@ pub enum Integrator {
     /// momentum and one continuity sum a step, at twice the symplectic scheme's step).
     #[default]
     Verlet,
+    /// Dual-criteria time stepping (Zhang, Rezavand & Hu 2020): the neighbours and the kernel's
+    /// values taken once an advection step (displacements within h / 4), Verlet sub-steps at
+    /// the acoustic limit over them.
+    Dual,
 }
 
 impl Integrator {
@@ -392,7 +396,7 @@ impl Integrator {
         match self {
             Integrator::Symplectic => 2,
             Integrator::Rk4 => 4,
-            Integrator::Verlet => 1,
+            Integrator::Verlet | Integrator::Dual => 1,
         }
     }
     /// Default Courant number.
@@ -400,7 +404,7 @@ impl Integrator {
         match self {
             Integrator::Symplectic => 0.25,
             Integrator::Rk4 => 1.0,
-            Integrator::Verlet => 0.5,
+            Integrator::Verlet | Integrator::Dual => 0.5,
         }
     }
 }

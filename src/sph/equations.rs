@@ -49,11 +49,16 @@ pub fn renormalise(m: [f64; 3], s: [f64; 2]) -> [f64; 2] {
 /// out of the pressure sum, and the water column would sink.
 pub fn volumes(m: &Model, parts: &Particles, vol: &mut Vec<f64>) {
     vol.resize(parts.len(), 0.0);
-    (vol, &parts.mass, &parts.rho, &parts.kind).into_par_iter().with_min_len(4096).for_each(
-        |(v, &mass, &rho, &k)| {
-            *v = if k == Kind::Wall { mass / m.rho0 } else { mass / rho };
-        },
-    );
+    (vol, &parts.mass, &parts.rho, &parts.kind)
+        .into_par_iter()
+        .with_min_len(4096)
+        .for_each(|(v, &mass, &rho, &k)| *v = volume(m, mass, rho, k));
+}
+
+/// One particle's volume (see [`volumes`]).
+#[inline(always)]
+pub fn volume(m: &Model, mass: f64, rho: f64, kind: Kind) -> f64 {
+    if kind == Kind::Wall { mass / m.rho0 } else { mass / rho }
 }
 
 /// Smallest eigenvalue of the symmetric 2x2 matrix [m0 m1; m1 m2].
@@ -83,7 +88,7 @@ pub fn volume_error(gamma: f64, lambda_min: f64) -> f64 {
 /// Pass 1's sums for a fluid particle a: the Shepard sum V_a W(0) + sum_b V_b W_ab, the
 /// renormalisation matrix M = sum_b r_ba (x) grad_a W V_b and s = sum_b (rho_b - rho_a)
 /// grad_a W V_b.
-struct GradientSums {
+pub(super) struct GradientSums {
     shepard: f64,
     mm: [f64; 3],
     s: [f64; 2],
@@ -91,13 +96,13 @@ struct GradientSums {
 
 impl GradientSums {
     #[inline(always)]
-    fn new(m: &Model, vol_a: f64) -> Self {
+    pub(super) fn new(m: &Model, vol_a: f64) -> Self {
         GradientSums { shepard: m.kernel.w(0.0) * vol_a, mm: [0.0; 3], s: [0.0; 2] }
     }
 
     /// One neighbour: W_ab, F_ab V_b, V_b, rho_b - rho_a and r_ab.
     #[inline(always)]
-    fn add(&mut self, w: f64, fvol: f64, vol_b: f64, drho: f64, rx: f64, ry: f64) {
+    pub(super) fn add(&mut self, w: f64, fvol: f64, vol_b: f64, drho: f64, rx: f64, ry: f64) {
         self.shepard += w * vol_b;
         // r_ba (x) r_ab F V_b = -r_ab (x) r_ab F V_b
         self.mm[0] -= rx * rx * fvol;
@@ -110,7 +115,7 @@ impl GradientSums {
 
     /// [d rho/dx, d rho/dy, lambda_min(M), e] (see [`gradients_and_walls`]).
     #[inline(always)]
-    fn finish(&self, m: &Model) -> [f64; 4] {
+    pub(super) fn finish(&self, m: &Model) -> [f64; 4] {
         let g =
             if m.diffusion == DensityDiffusion::Antuono { renormalise(self.mm, self.s) } else { [0.0; 2] };
         let lambda = min_eigenvalue(self.mm);
@@ -122,7 +127,7 @@ impl GradientSums {
 /// density, pressure with the background, whether it is fluid-like and whether a wall is
 /// no-slip.
 #[derive(Clone, Copy)]
-struct Neighbour {
+pub(super) struct Neighbour {
     x: f64,
     y: f64,
     u: f64,
@@ -137,7 +142,7 @@ impl Neighbour {
     /// Particle b with the state `[p, rho, u, v]` (its own, or a wall's extrapolated one) and
     /// the background pressure `pbg` added to p.
     #[inline(always)]
-    fn new(parts: &Particles, b: usize, [p, rho, u, v]: [f64; 4], pbg: f64) -> Self {
+    pub(super) fn new(parts: &Particles, b: usize, [p, rho, u, v]: [f64; 4], pbg: f64) -> Self {
         Neighbour {
             x: parts.x[b],
             y: parts.y[b],
@@ -156,7 +161,7 @@ impl Neighbour {
 /// `tensile_at_outflow` false), whose particles their lanes move, where p_b - p_a stretched
 /// fluid in tension further; elsewhere it does (without it an outlet draws fluid in tension in).
 #[inline(always)]
-fn switch_applies(m: &Model, kb: Kind) -> bool {
+pub(super) fn switch_applies(m: &Model, kb: Kind) -> bool {
     kb != Kind::Outflow || m.tensile_at_outflow
 }
 
@@ -167,22 +172,32 @@ fn switch_applies(m: &Model, kb: Kind) -> bool {
 /// floor for where the fluid's suction leaves the extrapolated wall pressure nil (only a floor:
 /// added, it damps all normal motion).
 #[inline(always)]
-fn pressure_term(m: &Model, pa: f64, ua: f64, va: f64, b: &Neighbour, switch_b: bool) -> f64 {
+pub(super) fn pressure_term(m: &Model, pa: f64, ua: f64, va: f64, b: &Neighbour, switch_b: bool) -> f64 {
     if b.fluid {
         pressure_pair(pa, b.p, switch_b)
     } else {
-        let (mx, my) = walls::mirror(m.walls, b.x, b.y);
-        let (nx, ny) = (mx - b.x, my - b.y);
-        let n2 = nx * nx + ny * ny;
-        let towards = if n2 > 0.0 { -(ua * nx + va * ny) / n2.sqrt() } else { 0.0 };
-        (pa.max(0.0) + b.p).max(m.rho0 * m.c0 * towards)
+        let [nx, ny] = walls::normal(m.walls, b.x, b.y);
+        wall_pressure_pair(m, pa, b.p, -(ua * nx + va * ny))
     }
+}
+
+/// P_ab against a wall of pressure `pw` for a fluid particle at pressure `pa` moving towards
+/// it at `towards` (see [`pressure_term`]).
+#[inline(always)]
+pub(super) fn wall_pressure_pair(m: &Model, pa: f64, pw: f64, towards: f64) -> f64 {
+    (pa.max(0.0) + pw).max(m.rho0 * m.c0 * towards)
+}
+
+/// pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2) of the artificial viscosity, from v_b - v_a.
+#[inline(always)]
+pub(super) fn artificial_pi(du: f64, dv: f64, rx: f64, ry: f64, r2: f64, eta2: f64) -> f64 {
+    -(du * rx + dv * ry) / (r2 + eta2)
 }
 
 /// Adds pi_ab grad_a W V_b of the viscous term to `fv` (fluid neighbours and no-slip walls).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn add_viscous(
+pub(super) fn add_viscous(
     m: &Model,
     eta2: f64,
     ua: f64,
@@ -198,8 +213,7 @@ fn add_viscous(
     if b.fluid || b.no_slip {
         match m.viscosity {
             Viscosity::Artificial { .. } => {
-                // pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2)
-                let pi = -((b.u - ua) * rx + (b.v - va) * ry) / (r2 + eta2);
+                let pi = artificial_pi(b.u - ua, b.v - va, rx, ry, r2, eta2);
                 fv[0] += pi * rx * fvol;
                 fv[1] += pi * ry * fvol;
             }
@@ -215,7 +229,7 @@ fn add_viscous(
 
 /// Du/Dt from the momentum sums: -fp / rho_a + visc fv + g.
 #[inline(always)]
-fn acceleration(m: &Model, rho_a: f64, fp: [f64; 2], fv: [f64; 2]) -> [f64; 2] {
+pub(super) fn acceleration(m: &Model, rho_a: f64, fp: [f64; 2], fv: [f64; 2]) -> [f64; 2] {
     let inv_rho = 1.0 / rho_a;
     let visc = match m.viscosity {
         Viscosity::Artificial { alpha_h_c0 } => alpha_h_c0 * m.rho0 * inv_rho,

@@ -27,6 +27,18 @@ pub fn step_limits(cfl: f64, k_visc: f64, h: f64, c0: f64, nu: f64, v_max: f64, 
     [acoustic, viscous, force]
 }
 
+/// The advection step of dual-criteria time stepping: the largest dt whose displacement bound
+/// dt (max|v| + max|a| dt) stays within `c_adv` h, and within the viscous limit k_visc h^2 / nu:
+/// ```text
+/// dt = min( 2 c_adv h / (v + sqrt(v^2 + 4 a c_adv h)),  k_visc h^2 / nu ).
+/// ```
+pub fn advection_step(c_adv: f64, k_visc: f64, h: f64, nu: f64, v_max: f64, a_max: f64) -> f64 {
+    let reach = c_adv * h;
+    let advection = 2.0 * reach / (v_max + (v_max * v_max + 4.0 * a_max * reach).sqrt());
+    let viscous = if nu > 0.0 { k_visc * h * h / nu } else { f64::INFINITY };
+    advection.min(viscous)
+}
+
 /// Derivative of the state: (u, v, du/dt, dv/dt, drho/dt) from the state and its rates.
 #[inline(always)]
 pub fn derivative(s: &State, rate: &[f64; 3]) -> State {

@@ -202,6 +202,8 @@ impl CellGrid {
         for c in 0..nc {
             self.start[c + 1] += self.start[c];
         }
+        // The lists are the old order's.
+        self.list_end.clear();
         self.order.clear();
         self.order.resize(n, 0);
         self.cell.clear();
@@ -333,9 +335,10 @@ impl CellGrid {
 
     /// Calls `f(b, rx, ry, r2)` for every particle b within `radius` (at most the grid's range
     /// minus the skin) of particle a, b != a, where (rx, ry) = r_a - r_b (minimum image) and
-    /// r2 = rx^2 + ry^2, walking a's list from [`Self::build_lists`]. Positions are the current
-    /// ones, not wrapped into the period since the last sort; each entry carries its image
-    /// shift, so the loop has no branch but the distance test.
+    /// r2 = rx^2 + ry^2, walking a's list from [`Self::build_lists`], or the cells around a
+    /// where no lists were built since the sort (the same pairs in the same order). Positions
+    /// are the current ones, not wrapped into the period since the last sort; each entry
+    /// carries its image shift, so the loop has no branch but the distance test.
     #[inline(always)]
     pub fn for_each_neighbour<F: FnMut(usize, f64, f64, f64)>(
         &self,
@@ -345,6 +348,9 @@ impl CellGrid {
         radius: f64,
         mut f: F,
     ) {
+        if self.list_end.is_empty() {
+            return self.scan_cells(a, x, y, radius, |b, _, rx, ry, r2| f(b, rx, ry, r2));
+        }
         let (xa, ya) = (x[a], y[a]);
         let r2max = radius * radius;
         let (sx, sy) = (self.ax.shifts(), self.ay.shifts());

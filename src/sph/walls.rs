@@ -38,8 +38,7 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
     if sw <= 0.0 {
         return [0.0, m.rho0, 0.0, 0.0];
     }
-    // No suction: a wall in tension would pull a free surface's particles through it.
-    let p = (sp / sw).max(-m.p_background);
+    let p = pressure(m, sp, sw);
     let (mut u, mut v) = (sv[0] / sw, sv[1] / sw);
     if parts.no_slip[w] {
         let (mx, my) = mirror(m.walls, parts.x[w], parts.y[w]);
@@ -56,6 +55,13 @@ pub fn extrapolate(m: &Model, parts: &Particles, vol: &[f64], grid: &CellGrid, w
         };
     }
     [p, density(p, m.rho0, m.c0), u, v]
+}
+
+/// p_w from the sums `sp` = sum_f (p_f + rho_f g . r_wf) W_wf and `sw` = sum_f W_wf > 0, never
+/// below -p_b: a wall in tension would pull a free surface's particles through it.
+#[inline(always)]
+pub fn pressure(m: &Model, sp: f64, sw: f64) -> f64 {
+    (sp / sw).max(-m.p_background)
 }
 
 /// A weighted least-squares fit of a linear field f(r* + d) = f0 + G d to samples (d_j, f_j)
@@ -124,6 +130,21 @@ pub fn mirror(walls: [f64; 4], x: f64, y: f64) -> (f64, f64) {
         y
     };
     (mx, my)
+}
+
+/// The unit normal from wall particle (x, y) towards its mirror image in the fluid (zero for a
+/// particle on no wall's far side).
+#[inline(always)]
+pub fn normal(walls: [f64; 4], x: f64, y: f64) -> [f64; 2] {
+    let (mx, my) = mirror(walls, x, y);
+    let (nx, ny) = (mx - x, my - y);
+    let n2 = nx * nx + ny * ny;
+    if n2 > 0.0 {
+        let inv = 1.0 / n2.sqrt();
+        [nx * inv, ny * inv]
+    } else {
+        [0.0; 2]
+    }
 }
 
 #[cfg(test)]

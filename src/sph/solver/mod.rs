@@ -6,6 +6,7 @@
 
 mod build;
 mod checks;
+mod dual;
 mod nozzle;
 mod step;
 
@@ -35,7 +36,7 @@ pub struct Totals {
 #[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Work {
     /// Fluid particles times right-hand-side evaluations (a Verlet step is one: one momentum
-    /// and one continuity sum).
+    /// and one continuity sum; so is each acoustic sub-step of dual-criteria stepping).
     pub particle_updates: u64,
     pub rhs_evaluations: u64,
     /// Seconds spent by stage: the neighbour search (sort and lists), pass 1 (density
@@ -140,6 +141,16 @@ pub struct Solver {
     scratch: PermuteScratch,
     #[serde(skip)]
     shift: Vec<[f64; 2]>,
+    /// Dual-criteria stepping: the advection step's frozen pairs, its background balance and
+    /// the walls' [p, rho] of a sub-step.
+    #[serde(skip)]
+    pairs: super::pairs::Pairs,
+    #[serde(skip)]
+    balance: Vec<[f64; 3]>,
+    #[serde(skip)]
+    wall_pressure: Vec<[f64; 2]>,
+    #[serde(skip)]
+    packed: Vec<crate::sph::acoustic::State>,
     shifting: bool,
     /// Verlet: whether `parts.drho` holds the last continuity sum, and that step's largest |a|.
     verlet_ready: bool,
@@ -308,6 +319,12 @@ impl Solver {
             max_speed: a.max_speed.max(b.max_speed),
             max_abs_density_error: a.max_abs_density_error.max(b.max_abs_density_error),
         })
+    }
+
+    /// The model, the particles and the neighbour grid, for tests of the passes.
+    #[cfg(test)]
+    pub(crate) fn parts_and_grid(&self) -> (&Model, &Particles, &CellGrid) {
+        (&self.model, &self.parts, &self.grid)
     }
 
     /// Takes the notes of what the solver changed on its own since the last call.

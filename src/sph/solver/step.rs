@@ -15,6 +15,10 @@ use crate::sph::snapshot::Kind;
 /// `jetsph bench` (longer lists cost more than the searches they save).
 const SKIN_STEPS: f64 = 3.0;
 
+/// The widest skin of dual-criteria time stepping, in h: wide enough for an advection step's
+/// displacements (the lists serve the open boundaries and shifting after the step's motion).
+const DUAL_SKIN: f64 = 1.0;
+
 impl Solver {
     /// Sorts the particles by cell (for a range of 2h + skin) so neighbours are close in memory
     /// and the grid serves every stage of the step.
@@ -27,7 +31,11 @@ impl Solver {
         self.grid.set_range(self.model.kernel.support() + self.skin);
         let order = self.grid.sort(&self.parts.x, &self.parts.y);
         self.parts.permute(order, &mut self.scratch);
-        self.grid.build_lists(&self.parts.x, &self.parts.y);
+        // Dual-criteria stepping walks the neighbours once an advection step, into its pairs:
+        // lists would cost what they save.
+        if self.integrator != Integrator::Dual {
+            self.grid.build_lists(&self.parts.x, &self.parts.y);
+        }
         let p = &self.parts;
         self.built_at.clear();
         self.built_at.extend(p.x.iter().zip(&p.y).map(|(&x, &y)| [x, y]));
@@ -71,7 +79,7 @@ impl Solver {
 
     /// Pass 1 at the current state: volumes, density gradients, and the walls' extrapolated
     /// pressure, density and ghost velocity.
-    fn pass1(&mut self) {
+    pub(super) fn pass1(&mut self) {
         let t1 = std::time::Instant::now();
         equations::volumes(&self.model, &self.parts, &mut self.vol);
         equations::gradients_and_walls(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
@@ -98,7 +106,7 @@ impl Solver {
 
     /// Removes the background pressure's mean pull beside pressure strips from the momentum
     /// rates ([`open_boundary::balance_background`]).
-    fn balance_background(&mut self) {
+    pub(super) fn balance_background(&mut self) {
         let t1 = std::time::Instant::now();
         open_boundary::balance_background(
             &self.zones,
@@ -194,7 +202,12 @@ impl Solver {
     /// Replaces each fluid particle's state s by `f(i, s)` in place (pressure from the
     /// equation of state). Positions are wrapped into the period only at the end of a step
     /// (the neighbour lists' image shifts assume positions continuous since the last sort).
-    fn update(parts: &mut Particles, rho0: f64, c0: f64, f: impl Fn(usize, &State) -> State + Sync) {
+    pub(super) fn update(
+        parts: &mut Particles,
+        rho0: f64,
+        c0: f64,
+        f: impl Fn(usize, &State) -> State + Sync,
+    ) {
         let p = parts;
         (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &mut p.rho, &mut p.p, &p.kind)
             .into_par_iter()
@@ -215,7 +228,7 @@ impl Solver {
 
     /// Largest |v| and |a| over the fluid (rates must be current). Squares are compared and
     /// one root taken at the end (cheaper than a `hypot` per particle).
-    fn maxima(&self) -> (f64, f64) {
+    pub(super) fn maxima(&self) -> (f64, f64) {
         let p = &self.parts;
         let (v2, a2) = (0..p.len())
             .into_par_iter()
@@ -256,7 +269,8 @@ impl Solver {
         self.work.time_boundaries += t1.elapsed().as_secs_f64();
         self.refresh_neighbours();
         let verlet = self.integrator == Integrator::Verlet;
-        let (v_max, a_max) = if verlet {
+        let dual = self.integrator == Integrator::Dual;
+        let (v_max, a_max) = if verlet || dual {
             if !self.verlet_ready {
                 self.verlet_start();
             }
@@ -266,15 +280,13 @@ impl Solver {
             self.maxima()
         };
         let h = self.model.kernel.h();
-        let mut dt = integrator::time_step(
-            self.cfl,
-            self.model.viscosity.dt_factor(),
-            h,
-            self.model.c0,
-            self.model.viscosity.nu(),
-            v_max,
-            a_max,
-        );
+        let (k_visc, nu) = (self.model.viscosity.dt_factor(), self.model.viscosity.nu());
+        let mut dt = if dual {
+            let u_ref = self.model.c0 / self.rule.sound.mach_factor;
+            integrator::advection_step(super::dual::ADVECTION_CFL, k_visc, h, nu, v_max.max(u_ref), a_max)
+        } else {
+            integrator::time_step(self.cfl, k_visc, h, self.model.c0, nu, v_max, a_max)
+        };
         // Keep the step's displacement within a third of the neighbour skin (half is the
         // limit; the margin covers stage velocities above the step-start ones), and size the
         // next step's skin to what this one needed.
@@ -282,8 +294,10 @@ impl Solver {
         let shift = if self.shifting { 0.05 * self.dx } else { 0.0 };
         // Where lists are kept over steps, the skin is sized for about three of them.
         let reach = |dt: f64| dt * (v_max + a_max * dt) + shift;
-        let steps = if self.keeps_lists() { SKIN_STEPS } else { 1.0 };
-        self.skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, 0.5 * h);
+        // An advection step takes its configuration once, so its lists serve it alone.
+        let steps = if self.keeps_lists() && !dual { SKIN_STEPS } else { 1.0 };
+        let widest = if dual { DUAL_SKIN } else { 0.5 };
+        self.skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, widest * h);
         // 1.5 reach within what is left of half the skin (the whole third of it after a build).
         let room = (0.5 * self.skin_used - self.moved) / 1.5;
         if reach(dt) > room {
@@ -298,7 +312,7 @@ impl Solver {
         }
         let t_int = std::time::Instant::now();
         let n = self.parts.len();
-        if !verlet {
+        if !verlet && !dual {
             let p = &self.parts;
             self.s0.clear();
             self.s0.extend((0..n).map(|i| Self::state_of(p, i)));
@@ -306,6 +320,10 @@ impl Solver {
         let mut int_time = t_int.elapsed().as_secs_f64();
         match self.integrator {
             Integrator::Verlet => int_time += self.verlet_step(dt),
+            Integrator::Dual => {
+                let n = self.acoustic_substeps(dt, v_max, a_max);
+                int_time += self.dual_step(dt, n);
+            }
             Integrator::Symplectic => {
                 self.stage_and_store(|s0, k| integrator::symplectic_predict(s0, k, dt));
                 self.evaluate();
@@ -445,26 +463,13 @@ impl Solver {
     /// loses its velocity into the wall (an inelastic contact; its tangential velocity is kept).
     /// Returns how many were. Needed because the dummies' extrapolated pressure resists a
     /// particle only as far as its neighbours are denser, and one can pass between them.
-    fn hold_off_walls(&mut self) -> u64 {
-        let [x0, x1, y0, y1] = self.model.walls;
+    pub(super) fn hold_off_walls(&mut self) -> u64 {
+        let walls = self.model.walls;
         let p = &mut self.parts;
         (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &p.kind)
             .into_par_iter()
             .with_min_len(4096)
-            .map(|(x, y, u, v, k)| {
-                if *k != Kind::Fluid || (*x >= x0 && *x <= x1 && *y >= y0 && *y <= y1) {
-                    return 0;
-                }
-                let (cx, cy) = (x.clamp(x0, x1), y.clamp(y0, y1));
-                if cx != *x {
-                    *u = if cx == x0 { u.max(0.0) } else { u.min(0.0) };
-                }
-                if cy != *y {
-                    *v = if cy == y0 { v.max(0.0) } else { v.min(0.0) };
-                }
-                (*x, *y) = (cx, cy);
-                1
-            })
+            .map(|(x, y, u, v, k)| (*k == Kind::Fluid && hold_off(walls, x, y, u, v)) as u64)
             .sum()
     }
 
@@ -484,6 +489,25 @@ impl Solver {
         }
         Ok(())
     }
+}
+
+/// [`Solver::hold_off_walls`] for one fluid particle inside the wall lines `walls` =
+/// [x_min, x_max, y_min, y_max]: whether it was put back.
+#[inline(always)]
+pub(super) fn hold_off(walls: [f64; 4], x: &mut f64, y: &mut f64, u: &mut f64, v: &mut f64) -> bool {
+    let [x0, x1, y0, y1] = walls;
+    if *x >= x0 && *x <= x1 && *y >= y0 && *y <= y1 {
+        return false;
+    }
+    let (cx, cy) = (x.clamp(x0, x1), y.clamp(y0, y1));
+    if cx != *x {
+        *u = if cx == x0 { u.max(0.0) } else { u.min(0.0) };
+    }
+    if cy != *y {
+        *v = if cy == y0 { v.max(0.0) } else { v.min(0.0) };
+    }
+    (*x, *y) = (cx, cy);
+    true
 }
 
 #[cfg(test)]
@@ -558,23 +582,33 @@ mod tests {
     }
 
     /// A still tank needs no contact over its first acoustic crossings; a particle driven at
-    /// the bed at 1 m/s from 0.01 dx above it is held off it by the next step, and counted.
+    /// the bed at 1 m/s from 0.01 dx above it is held off it by the next step, and counted
+    /// once. A Verlet step ends with it on the bed at rest; dual-criteria stepping holds it at
+    /// its first sub-step, and the bed's pressure moves it off over the others.
     #[test]
     fn a_still_tank_needs_no_contact_and_one_driven_at_the_bed_gets_one() {
-        let sc = crate::scene::load("hydrostatic", &[]).unwrap().scene;
-        let mut s = Solver::new(&sc);
-        s.run_to(0.2).unwrap();
-        assert_eq!(s.wall_contacts(), 0);
-        let i = (0..s.parts.len())
-            .filter(|&i| s.parts.kind[i] == Kind::Fluid)
-            .min_by(|&a, &b| s.parts.y[a].total_cmp(&s.parts.y[b]));
-        let i = i.unwrap();
-        let id = s.parts.id[i];
-        // Moved this far, the step rebuilds its lists (and may reorder the particles).
-        (s.parts.y[i], s.parts.v[i]) = (0.01 * s.dx, -1.0);
-        s.step(f64::INFINITY).unwrap();
-        assert_eq!(s.wall_contacts(), 1);
-        let i = s.parts.id.iter().position(|&j| j == id).unwrap();
-        assert!(s.parts.y[i] == 0.0 && s.parts.v[i] == 0.0, "{} {}", s.parts.y[i], s.parts.v[i]);
+        for integrator in ["verlet", "dual"] {
+            let set = [format!("time.integrator={integrator}")];
+            let sc = crate::scene::load("hydrostatic", &set).unwrap().scene;
+            let mut s = Solver::new(&sc);
+            s.run_to(0.2).unwrap();
+            assert_eq!(s.wall_contacts(), 0, "{integrator}");
+            let i = (0..s.parts.len())
+                .filter(|&i| s.parts.kind[i] == Kind::Fluid)
+                .min_by(|&a, &b| s.parts.y[a].total_cmp(&s.parts.y[b]));
+            let i = i.unwrap();
+            let id = s.parts.id[i];
+            // Moved this far, the step rebuilds its lists (and may reorder the particles).
+            (s.parts.y[i], s.parts.v[i]) = (0.01 * s.dx, -1.0);
+            s.step(f64::INFINITY).unwrap();
+            assert_eq!(s.wall_contacts(), 1, "{integrator}");
+            let i = s.parts.id.iter().position(|&j| j == id).unwrap();
+            let (y, v) = (s.parts.y[i], s.parts.v[i]);
+            if integrator == "verlet" {
+                assert!(y == 0.0 && v == 0.0, "{y} {v}");
+            } else {
+                assert!((0.0..0.01 * s.dx).contains(&y) && v > 0.0, "{y} {v}");
+            }
+        }
     }
 }
