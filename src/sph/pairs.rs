@@ -148,7 +148,6 @@ impl Pairs {
         // Walls hold their fluid-like neighbours, every other particle all of its own.
         let flags = &self.flags;
         let wall = |a: usize| parts.kind[a] == Kind::Wall;
-        let keeps = |a: usize, b: usize| !wall(a) || flags[b] & FLUID_LIKE != 0;
         aux.resize(n, [0.0; 4]);
         self.blocks.resize_with(n.div_ceil(BLOCK), Block::default);
         self.blocks.par_iter_mut().zip(aux.par_chunks_mut(BLOCK)).enumerate().for_each(
@@ -159,21 +158,30 @@ impl Pairs {
                 out.start.push(0);
                 for (i, g_out) in aux.iter_mut().enumerate() {
                     let a = a0 + i;
-                    let mut g = GradientSums::new(m, vol[a]);
-                    let rho_a = parts.rho[a];
-                    grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
-                        if !keeps(a, b) {
-                            return;
-                        }
-                        let (w, f) = m.kernel.w_and_grad(r2.sqrt());
-                        g.add(w, f * vol[b], vol[b], parts.rho[b] - rho_a, rx, ry);
-                        // k holds W_ab until `finish`.
-                        let (rx, ry, w, f) = (rx as f32, ry as f32, w as f32, f as f32);
-                        let tagged = b as u32 | ((flags[b] & (FLUID_LIKE | SWITCHED)) as u32) << FLAG_SHIFT;
-                        out.pairs.push(Pair { b: tagged, rx, ry, f, c: 0.0, k: w });
-                    });
+                    let tag =
+                        |b: usize| b as u32 | ((flags[b] & (FLUID_LIKE | SWITCHED)) as u32) << FLAG_SHIFT;
+                    if wall(a) {
+                        // W_wf only, for the pressure's extrapolation.
+                        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+                            if flags[b] & FLUID_LIKE != 0 {
+                                let (rx, ry, w) = (rx as f32, ry as f32, m.kernel.w(r2.sqrt()) as f32);
+                                out.pairs.push(Pair { b: tag(b), rx, ry, f: 0.0, c: 0.0, k: w });
+                            }
+                        });
+                        *g_out = walls::extrapolate(m, parts, vol, grid, a);
+                    } else {
+                        let mut g = GradientSums::new(m, vol[a]);
+                        let rho_a = parts.rho[a];
+                        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+                            let (w, f) = m.kernel.w_and_grad(r2.sqrt());
+                            g.add(w, f * vol[b], vol[b], parts.rho[b] - rho_a, rx, ry);
+                            // k holds W_ab until `finish`.
+                            let (rx, ry, w, f) = (rx as f32, ry as f32, w as f32, f as f32);
+                            out.pairs.push(Pair { b: tag(b), rx, ry, f, c: 0.0, k: w });
+                        });
+                        *g_out = g.finish(m);
+                    }
                     out.start.push(out.pairs.len() as u32);
-                    *g_out = if wall(a) { walls::extrapolate(m, parts, vol, grid, a) } else { g.finish(m) };
                 }
             },
         );
