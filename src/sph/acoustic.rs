@@ -109,7 +109,7 @@ fn momentum_impl<const LAMINAR: bool>(
             fp[0] += pab * rx * fvol;
             fp[1] += pab * ry * fvol;
             if LAMINAR {
-                if pairs.flags[b] & VISCOUS != 0 {
+                if pr.has(VISCOUS) {
                     let c = (sa.rho + sb.rho) * fvol;
                     fv[0] += c * (sa.u - sb.u);
                     fv[1] += c * (sa.v - sb.v);

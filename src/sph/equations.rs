@@ -127,7 +127,7 @@ impl GradientSums {
 /// density, pressure with the background, whether it is fluid-like and whether a wall is
 /// no-slip.
 #[derive(Clone, Copy)]
-pub(super) struct Neighbour {
+struct Neighbour {
     x: f64,
     y: f64,
     u: f64,
@@ -142,7 +142,7 @@ impl Neighbour {
     /// Particle b with the state `[p, rho, u, v]` (its own, or a wall's extrapolated one) and
     /// the background pressure `pbg` added to p.
     #[inline(always)]
-    pub(super) fn new(parts: &Particles, b: usize, [p, rho, u, v]: [f64; 4], pbg: f64) -> Self {
+    fn new(parts: &Particles, b: usize, [p, rho, u, v]: [f64; 4], pbg: f64) -> Self {
         Neighbour {
             x: parts.x[b],
             y: parts.y[b],
@@ -172,7 +172,7 @@ pub(super) fn switch_applies(m: &Model, kb: Kind) -> bool {
 /// floor for where the fluid's suction leaves the extrapolated wall pressure nil (only a floor:
 /// added, it damps all normal motion).
 #[inline(always)]
-pub(super) fn pressure_term(m: &Model, pa: f64, ua: f64, va: f64, b: &Neighbour, switch_b: bool) -> f64 {
+fn pressure_term(m: &Model, pa: f64, ua: f64, va: f64, b: &Neighbour, switch_b: bool) -> f64 {
     if b.fluid {
         pressure_pair(pa, b.p, switch_b)
     } else {
@@ -190,14 +190,14 @@ pub(super) fn wall_pressure_pair(m: &Model, pa: f64, pw: f64, towards: f64) -> f
 
 /// pi_ab = (v_b - v_a) . r_ba / (r^2 + eta^2) of the artificial viscosity, from v_b - v_a.
 #[inline(always)]
-pub(super) fn artificial_pi(du: f64, dv: f64, rx: f64, ry: f64, r2: f64, eta2: f64) -> f64 {
+fn artificial_pi(du: f64, dv: f64, rx: f64, ry: f64, r2: f64, eta2: f64) -> f64 {
     -(du * rx + dv * ry) / (r2 + eta2)
 }
 
 /// Adds pi_ab grad_a W V_b of the viscous term to `fv` (fluid neighbours and no-slip walls).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn add_viscous(
+fn add_viscous(
     m: &Model,
     eta2: f64,
     ua: f64,

@@ -28,8 +28,8 @@ use crate::scene::DensityDiffusion;
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(C)]
 pub struct Pair {
-    /// b's index, with b's [`FLUID_LIKE`] and [`SWITCHED`] flags in its top bits
-    /// ([`Pair::index`], [`Pair::has`]).
+    /// b's index, with b's flags ([`FLUID_LIKE`], [`VISCOUS`], [`SWITCHED`]) in its top
+    /// bits ([`Pair::index`], [`Pair::has`]).
     pub b: u32,
     /// r_ab (m).
     pub rx: f32,
@@ -50,7 +50,7 @@ impl Pair {
         (self.b & INDEX_MASK) as usize
     }
 
-    /// Whether b has the flag `flag` ([`FLUID_LIKE`] or [`SWITCHED`]).
+    /// Whether b has the flag `flag`.
     #[inline(always)]
     pub fn has(&self, flag: u8) -> bool {
         self.b & ((flag as u32) << FLAG_SHIFT) != 0
@@ -82,7 +82,7 @@ pub struct Pairs {
     /// Whether the tensile switch acts on fluid particle a.
     pub tensile: Vec<bool>,
     /// What a particle is as a neighbour ([`FLUID_LIKE`], [`VISCOUS`], [`SWITCHED`]).
-    pub flags: Vec<u8>,
+    flags: Vec<u8>,
     /// A wall particle's unit normal into the fluid ([`walls::normal`]; zero for others).
     pub normal: Vec<[f64; 2]>,
 }
@@ -100,21 +100,6 @@ impl Pairs {
     pub fn of(&self, a: usize) -> &[Pair] {
         let (blk, i) = (&self.blocks[a / BLOCK], a % BLOCK);
         &blk.pairs[blk.start[i] as usize..blk.start[i + 1] as usize]
-    }
-
-    /// Pairs held.
-    pub fn len(&self) -> usize {
-        self.blocks.iter().map(|b| b.pairs.len()).sum()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Bytes held (capacity), for memory figures.
-    pub fn bytes(&self) -> usize {
-        let per = |b: &Block| b.pairs.capacity() * size_of::<Pair>() + b.start.capacity() * 4;
-        self.blocks.iter().map(per).sum::<usize>() + self.relax.capacity() * 9 + self.normal.capacity() * 17
     }
 
     /// Takes the configuration at the current positions, with pass 1 in the same neighbour
@@ -158,8 +143,7 @@ impl Pairs {
                 out.start.push(0);
                 for (i, g_out) in aux.iter_mut().enumerate() {
                     let a = a0 + i;
-                    let tag =
-                        |b: usize| b as u32 | ((flags[b] & (FLUID_LIKE | SWITCHED)) as u32) << FLAG_SHIFT;
+                    let tag = |b: usize| b as u32 | (flags[b] as u32) << FLAG_SHIFT;
                     if wall(a) {
                         // W_wf only, for the pressure's extrapolation.
                         grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
@@ -172,12 +156,16 @@ impl Pairs {
                     } else {
                         let mut g = GradientSums::new(m, vol[a]);
                         let rho_a = parts.rho[a];
+                        // Buffers take pass 1 only; the sub-steps sum over the fluid's pairs.
+                        let keep = parts.kind[a] == Kind::Fluid;
                         grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
                             let (w, f) = m.kernel.w_and_grad(r2.sqrt());
                             g.add(w, f * vol[b], vol[b], parts.rho[b] - rho_a, rx, ry);
-                            // k holds W_ab until `finish`.
-                            let (rx, ry, w, f) = (rx as f32, ry as f32, w as f32, f as f32);
-                            out.pairs.push(Pair { b: tag(b), rx, ry, f, c: 0.0, k: w });
+                            if keep {
+                                // k holds W_ab until `finish`.
+                                let (rx, ry, w, f) = (rx as f32, ry as f32, w as f32, f as f32);
+                                out.pairs.push(Pair { b: tag(b), rx, ry, f, c: 0.0, k: w });
+                            }
                         });
                         *g_out = g.finish(m);
                     }
@@ -199,7 +187,6 @@ impl Pairs {
         let w0 = m.kernel.w(0.0);
         let eta2 = m.eta2();
         let artificial = matches!(m.viscosity, Viscosity::Artificial { .. });
-        let flags = &self.flags;
         self.blocks
             .par_iter_mut()
             .zip(self.relax.par_chunks_mut(BLOCK))
@@ -211,26 +198,20 @@ impl Pairs {
                     let a = a0 + i;
                     (*relax, *tensile) = (0.0, false);
                     let pairs = &mut out.pairs[out.start[i] as usize..out.start[i + 1] as usize];
-                    match parts.kind[a] {
-                        Kind::Fluid => {}
-                        Kind::Wall => continue,
-                        // Buffers' pairs serve pass 1 only.
-                        _ => {
-                            pairs.iter_mut().for_each(|pr| pr.k = 0.0);
-                            continue;
-                        }
+                    if parts.kind[a] != Kind::Fluid {
+                        continue;
                     }
                     let ga = [aux[a][0], aux[a][1]];
                     let (mut e_sum, mut w_sum) = (aux[a][3] * w0 * vol[a], w0 * vol[a]);
                     for pr in pairs {
                         let b = pr.index();
                         let (rx, ry, w, f) = (pr.rx as f64, pr.ry as f64, pr.k as f64, pr.f as f64);
-                        pr.k = if artificial && flags[b] & VISCOUS != 0 {
+                        pr.k = if artificial && pr.has(VISCOUS) {
                             (f / (rx * rx + ry * ry + eta2)) as f32
                         } else {
                             0.0
                         };
-                        if flags[b] & FLUID_LIKE == 0 {
+                        if !pr.has(FLUID_LIKE) {
                             continue;
                         }
                         if with_gradient {

@@ -35,20 +35,13 @@ impl Solver {
         let t1 = std::time::Instant::now();
         equations::volumes(&self.model, &self.parts, &mut self.vol);
         self.pairs.build(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
-        let p = &mut self.parts;
-        for (i, aux) in self.aux.iter().enumerate() {
-            if p.kind[i] == Kind::Wall {
-                [p.p[i], p.rho[i], p.u[i], p.v[i]] = *aux;
-            }
-        }
+        self.walls_from_aux();
         self.work.time_pass1 += t1.elapsed().as_secs_f64();
-        let t1 = std::time::Instant::now();
-        self.balance.clear();
-        self.balance.resize(self.parts.len(), [0.0; 3]);
-        std::mem::swap(&mut self.balance, &mut self.rates);
+        // The background balance alone, kept for the sub-steps.
+        self.rates.clear();
+        self.rates.resize(self.parts.len(), [0.0; 3]);
         self.balance_background();
-        std::mem::swap(&mut self.balance, &mut self.rates);
-        self.work.time_boundaries += t1.elapsed().as_secs_f64();
+        self.balance.clone_from(&self.rates);
         // Drho at the start, in this configuration.
         let t1 = std::time::Instant::now();
         acoustic::pack(&self.model, &self.parts, &self.vol, &mut self.packed);
@@ -154,11 +147,5 @@ impl Solver {
             .sum();
         self.wall_contacts += contacts;
         int_time + t1.elapsed().as_secs_f64()
-    }
-
-    /// `parts.drho` from the continuity sum in `rates`.
-    fn keep_drho(&mut self) {
-        let (p, r) = (&mut self.parts, &self.rates);
-        p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
     }
 }

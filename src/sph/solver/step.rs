@@ -79,17 +79,22 @@ impl Solver {
 
     /// Pass 1 at the current state: volumes, density gradients, and the walls' extrapolated
     /// pressure, density and ghost velocity.
-    pub(super) fn pass1(&mut self) {
+    fn pass1(&mut self) {
         let t1 = std::time::Instant::now();
         equations::volumes(&self.model, &self.parts, &mut self.vol);
         equations::gradients_and_walls(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
+        self.walls_from_aux();
+        self.work.time_pass1 += t1.elapsed().as_secs_f64();
+    }
+
+    /// The walls' extrapolated [p, rho, u, v] that pass 1 left in `aux` into their particles.
+    pub(super) fn walls_from_aux(&mut self) {
         let p = &mut self.parts;
         for (i, aux) in self.aux.iter().enumerate() {
             if p.kind[i] == Kind::Wall {
                 [p.p[i], p.rho[i], p.u[i], p.v[i]] = *aux;
             }
         }
-        self.work.time_pass1 += t1.elapsed().as_secs_f64();
     }
 
     /// The walls' extrapolated state (`wall_state`) into their particles and `aux`, as
@@ -186,9 +191,14 @@ impl Solver {
     /// Keeps what the next Verlet step starts from: each particle's Drho (`parts.drho`) and the
     /// largest |a| (for its step size).
     fn keep_verlet_rates(&mut self) {
+        self.keep_drho();
+        self.a_max_last = self.maxima().1;
+    }
+
+    /// `parts.drho` from the continuity sum in `rates`.
+    pub(super) fn keep_drho(&mut self) {
         let (p, r) = (&mut self.parts, &self.rates);
         p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
-        self.a_max_last = self.maxima().1;
     }
 
     /// Before Verlet's first step: one full evaluation gives Drho^0 and the largest |a|.
@@ -463,7 +473,7 @@ impl Solver {
     /// loses its velocity into the wall (an inelastic contact; its tangential velocity is kept).
     /// Returns how many were. Needed because the dummies' extrapolated pressure resists a
     /// particle only as far as its neighbours are denser, and one can pass between them.
-    pub(super) fn hold_off_walls(&mut self) -> u64 {
+    fn hold_off_walls(&mut self) -> u64 {
         let walls = self.model.walls;
         let p = &mut self.parts;
         (&mut p.x, &mut p.y, &mut p.u, &mut p.v, &p.kind)
