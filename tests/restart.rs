@@ -93,7 +93,7 @@ fn a_restarted_periodic_vortex_writes_the_same_outputs() {
 
 /// The jet's speed may change at a restart (said in a line, blended in as a slider's change);
 /// the spacing may not (one line naming it, exit 2); a truncated state is refused whole,
-/// naming the file, and the folder is left as it was.
+/// naming the file, and the folder is left as it was; `--out` may name a new folder.
 #[test]
 fn a_restart_changes_the_jet_but_refuses_other_fields_and_damaged_files() {
     let tmp = tempfile::tempdir().unwrap();
@@ -132,4 +132,11 @@ fn a_restart_changes_the_jet_but_refuses_other_fields_and_damaged_files() {
     let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
     let last = series.lines().last().unwrap();
     assert!(last.starts_with("0.03,"), "{last}");
+
+    // Into a folder that does not exist yet: it is made, snapshots and all.
+    let fresh = tmp.path().join("fresh/run");
+    let (code, err) = jetsph(&["--no-window", "-q", "--restart", s, "--out", fresh.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    let index = std::fs::read_to_string(fresh.join("snapshots/index.csv")).unwrap();
+    assert!(index.lines().count() > 1, "{index}");
 }

@@ -199,6 +199,9 @@ impl OutputDir {
         out.jet.file = keep_lines(&dir.join("jet.csv"), &|_, l| t_of(l).is_some_and(|tl| tl <= t))?;
         if write_snapshots {
             let sdir = dir.join("snapshots");
+            // A restart may write into a new folder.
+            fs::create_dir_all(&sdir)
+                .with_context(|| format!("creating snapshot folder {}", sdir.display()))?;
             let index = fs::read_to_string(sdir.join("index.csv")).unwrap_or_default();
             let entries: Vec<(String, f64)> = index
                 .lines()
