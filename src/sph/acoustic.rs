@@ -128,8 +128,22 @@ fn momentum_impl<const LAMINAR: bool>(
 
 /// `rates[a][2]` = Drho/Dt of every fluid particle (zero for others); `state` from [`pack`].
 pub fn continuity(m: &Model, parts: &Particles, state: &[State], pairs: &Pairs, rates: &mut Vec<[f64; 3]>) {
+    if m.diffusion == DensityDiffusion::None {
+        continuity_impl::<false>(m, parts, state, pairs, rates)
+    } else {
+        continuity_impl::<true>(m, parts, state, pairs, rates)
+    }
+}
+
+/// [`continuity`] with or without (`DIFFUSION`) the density diffusion.
+fn continuity_impl<const DIFFUSION: bool>(
+    m: &Model,
+    parts: &Particles,
+    state: &[State],
+    pairs: &Pairs,
+    rates: &mut Vec<[f64; 3]>,
+) {
     rates.resize(parts.len(), [0.0; 3]);
-    let with_diffusion = m.diffusion != DensityDiffusion::None;
     rates.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, out)| {
         if parts.kind[a] != Kind::Fluid {
             out[2] = 0.0;
@@ -143,7 +157,7 @@ pub fn continuity(m: &Model, parts: &Particles, state: &[State], pairs: &Pairs, 
             // Walls are static: their velocity in the continuity sum is zero.
             if pr.has(FLUID_LIKE) {
                 div += ((sb.u - sa.u) * rx + (sb.v - sa.v) * ry) * f * sb.vol;
-                if with_diffusion {
+                if DIFFUSION {
                     diff -= (2.0 * (sb.rho - sa.rho) * f + pr.c as f64) * sb.vol;
                 }
             } else {
@@ -176,7 +190,8 @@ mod tests {
         equations::gradients_and_walls(m, parts, &vol, grid, &mut aux);
         let mut pairs = Pairs::default();
         let mut aux2 = Vec::new();
-        pairs.build(m, parts, &vol, grid, &mut aux2);
+        // The particles have moved since the step's sort: the whole block of cells (1 m).
+        pairs.build(m, parts, &vol, grid, 1.0, &mut aux2);
         assert_eq!(aux, aux2, "pass 1 in the build is pass 1");
         // The walls' extrapolated state into a copy, as the step does before its sums.
         let mut parts = parts.clone();

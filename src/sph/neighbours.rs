@@ -82,15 +82,27 @@ impl Axis {
         }
     }
 
-    /// The cells `c - reach ..= c + reach` that exist (wrapped where periodic), each with the
-    /// code of the shift (0: none, 1: +len, 2: -len, see `Axis::shifts`) that turns a
-    /// coordinate difference to a particle there into the minimum-image one.
+    /// The offsets from cell `c` of the cells that can hold a particle within `r` of `x`, a
+    /// position in or near cell c: within `-reach ..= reach`.
     #[inline(always)]
-    fn around(&self, c: usize) -> ([(usize, u32); 5], usize) {
-        let (n, k) = (self.cells as isize, self.reach as isize);
+    fn span(&self, c: usize, x: f64, r: f64) -> (isize, isize) {
+        let k = self.reach as isize;
+        let scale = self.cells as f64 / self.len;
+        let lo = ((x - r - self.min) * scale).floor() as isize - c as isize;
+        let hi = ((x + r - self.min) * scale).floor() as isize - c as isize;
+        (lo.clamp(-k, k), hi.clamp(-k, k))
+    }
+
+    /// The cells `c + lo ..= c + hi` (offsets within `-reach ..= reach`) that exist (wrapped
+    /// where periodic), each with the code of the shift (0: none, 1: +len, 2: -len, see
+    /// `Axis::shifts`) that turns a coordinate difference to a particle there into the
+    /// minimum-image one.
+    #[inline(always)]
+    fn around(&self, c: usize, (lo, hi): (isize, isize)) -> ([(usize, u32); 5], usize) {
+        let n = self.cells as isize;
         let mut out = [(0, 0u32); 5];
         let mut m = 0;
-        for d in -k..=k {
+        for d in lo..=hi {
             let cc = c as isize + d;
             let item = if cc < 0 {
                 if !self.periodic {
@@ -111,12 +123,12 @@ impl Axis {
         (out, m)
     }
 
-    /// The cells `c - reach ..= c + reach` as ranges of contiguous cells `[c0, c1)` with their
+    /// The cells `c + lo ..= c + hi` as ranges of contiguous cells `[c0, c1)` with their
     /// shift code: one range, or two at a periodic seam.
     #[inline(always)]
-    fn ranges(&self, c: usize) -> ([(usize, usize, u32); 2], usize) {
-        let (n, k) = (self.cells as isize, self.reach as isize);
-        let (lo, hi) = (c as isize - k, c as isize + k + 1);
+    fn ranges(&self, c: usize, (lo, hi): (isize, isize)) -> ([(usize, usize, u32); 2], usize) {
+        let n = self.cells as isize;
+        let (lo, hi) = (c as isize + lo, c as isize + hi + 1);
         if !self.periodic || (lo >= 0 && hi <= n) {
             ([(lo.max(0) as usize, hi.min(n) as usize, 0), (0, 0, 0)], 1)
         } else if lo < 0 {
@@ -232,8 +244,9 @@ impl CellGrid {
         mut f: F,
     ) {
         let r2max = radius * radius;
-        let (cxs, nx) = self.ax.around(self.ax.cell_of(xa));
-        let (cys, ny) = self.ay.around(self.ay.cell_of(ya));
+        let (kx, ky) = (self.ax.reach as isize, self.ay.reach as isize);
+        let (cxs, nx) = self.ax.around(self.ax.cell_of(xa), (-kx, kx));
+        let (cys, ny) = self.ay.around(self.ay.cell_of(ya), (-ky, ky));
         for &(cy, _) in &cys[..ny] {
             for &(cx, _) in &cxs[..nx] {
                 let c = cy * self.ax.cells + cx;
@@ -251,7 +264,9 @@ impl CellGrid {
 
     /// Calls `f(b, code, rx, ry, r2)` for every particle b within `radius` of particle a by
     /// scanning the cells around a's: (rx, ry) = r_a - r_b + shift, `code` the packed shift.
-    /// Candidates are screened in chunks into a stack buffer (a branch-free compaction).
+    /// With `moved` (no particle has moved further since the sort) only the cells within
+    /// radius + moved of a's position, else the whole block. Candidates are screened in chunks
+    /// into a stack buffer (a branch-free compaction).
     #[inline(always)]
     fn scan_cells<F: FnMut(usize, u32, f64, f64, f64)>(
         &self,
@@ -259,6 +274,7 @@ impl CellGrid {
         x: &[f64],
         y: &[f64],
         radius: f64,
+        moved: Option<f64>,
         mut f: F,
     ) {
         const CHUNK: usize = 32;
@@ -266,8 +282,14 @@ impl CellGrid {
         let r2max = radius * radius;
         let nxc = self.ax.cells;
         let c = self.cell[a] as usize;
-        let (rows, ny) = self.ay.around(c / nxc);
-        let (ranges, nr) = self.ax.ranges(c % nxc);
+        let (cx, cy) = (c % nxc, c / nxc);
+        let (kx, ky) = (self.ax.reach as isize, self.ay.reach as isize);
+        let (span_x, span_y) = match moved {
+            Some(m) => (self.ax.span(cx, xa, radius + m), self.ay.span(cy, ya, radius + m)),
+            None => ((-kx, kx), (-ky, ky)),
+        };
+        let (rows, ny) = self.ay.around(cy, span_y);
+        let (ranges, nr) = self.ax.ranges(cx, span_x);
         let (sx, sy) = (self.ax.shifts(), self.ay.shifts());
         let mut idx = [0u32; CHUNK];
         let mut br = [0.0f64; CHUNK];
@@ -299,6 +321,22 @@ impl CellGrid {
         }
     }
 
+    /// Like [`Self::for_each_neighbour`] over the cells, where no particle has moved more than
+    /// `moved` since the sort: only the cells within `radius + moved` of a are walked (about
+    /// 0.6 of the 5 x 5 block right after a sort), the same pairs in the same order.
+    #[inline(always)]
+    pub fn for_each_neighbour_moved<F: FnMut(usize, f64, f64, f64)>(
+        &self,
+        a: usize,
+        x: &[f64],
+        y: &[f64],
+        radius: f64,
+        moved: f64,
+        mut f: F,
+    ) {
+        self.scan_cells(a, x, y, radius, Some(moved), |b, _, rx, ry, r2| f(b, rx, ry, r2));
+    }
+
     /// Builds every particle's list of candidates within the grid's range (2h + skin) from
     /// the cells, once a step after the sort, so the step's neighbour queries (two passes a
     /// right-hand side, two or four right-hand sides a step) walk a short list instead of the
@@ -317,7 +355,7 @@ impl CellGrid {
                 list.clear();
                 for (i, end) in ends.iter_mut().enumerate() {
                     let a = k * LIST_BLOCK + i;
-                    self.scan_cells(a, x, y, range, |b, code, _, _, _| {
+                    self.scan_cells(a, x, y, range, None, |b, code, _, _, _| {
                         // Grow by an eighth, not by doubling: the lists are a third of the
                         // solver's memory and their capacity is kept between steps.
                         if list.len() == list.capacity() {
@@ -349,7 +387,7 @@ impl CellGrid {
         mut f: F,
     ) {
         if self.list_end.is_empty() {
-            return self.scan_cells(a, x, y, radius, |b, _, rx, ry, r2| f(b, rx, ry, r2));
+            return self.scan_cells(a, x, y, radius, None, |b, _, rx, ry, r2| f(b, rx, ry, r2));
         }
         let (xa, ya) = (x[a], y[a]);
         let r2max = radius * radius;
@@ -372,14 +410,18 @@ impl CellGrid {
 mod tests {
     use super::*;
 
+    /// Uniform numbers in [0, 1) from a 64-bit linear congruential generator seeded `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// Brute force and the grid find the same neighbour sets, periodic images included.
     #[test]
     fn matches_brute_force() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(12345);
         let n = 500;
         let x: Vec<f64> = (0..n).map(|_| rnd()).collect();
         let y: Vec<f64> = (0..n).map(|_| 2.0 * rnd()).collect();
@@ -406,6 +448,46 @@ mod tests {
                     .collect();
                 want.sort();
                 assert_eq!(found, want, "particle {a}, periodic {periodic} {py}");
+            }
+        }
+    }
+
+    /// Walking only the cells within the radius plus the largest displacement since the sort
+    /// finds the pairs the whole block does, in the same order, right after the sort and
+    /// after every particle has moved (up to 0.1 of the range, across periodic seams too).
+    #[test]
+    fn bounded_cells_find_the_blocks_pairs() {
+        let mut rnd = uniform(777);
+        let n = 800;
+        let range = 0.13;
+        let (x0, y0): (Vec<f64>, Vec<f64>) = (0..n).map(|_| (rnd(), 2.0 * rnd())).unzip();
+        let step: Vec<[f64; 2]> =
+            (0..n).map(|_| [0.1 * range * (rnd() - 0.5), 0.1 * range * (rnd() - 0.5)]).collect();
+        for (periodic, py) in [(false, false), (true, false), (true, true)] {
+            let mut g = CellGrid::new(Axis::new(0.0, 1.0, range, periodic), Axis::new(0.0, 2.0, range, py));
+            g.set_range(range);
+            let order = g.sort(&x0, &y0).to_vec();
+            let mut x: Vec<f64> = order.iter().map(|&o| x0[o as usize]).collect();
+            let mut y: Vec<f64> = order.iter().map(|&o| y0[o as usize]).collect();
+            for moved in [0.0, 0.1 * range / 2f64.sqrt()] {
+                if moved > 0.0 {
+                    for i in 0..n {
+                        x[i] += step[i][0];
+                        y[i] += step[i][1];
+                    }
+                }
+                let radius = range - 2.0 * moved;
+                let mut pairs = 0;
+                for a in 0..n {
+                    let (mut want, mut got) = (Vec::new(), Vec::new());
+                    g.for_each_neighbour(a, &x, &y, radius, |b, rx, ry, _| want.push((b, rx, ry)));
+                    g.for_each_neighbour_moved(a, &x, &y, radius, moved, |b, rx, ry, _| {
+                        got.push((b, rx, ry))
+                    });
+                    assert_eq!(got, want, "particle {a}, moved {moved}, periodic {periodic} {py}");
+                    pairs += want.len();
+                }
+                assert!(pairs > 10 * n, "{pairs} pairs");
             }
         }
     }

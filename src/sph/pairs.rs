@@ -105,13 +105,15 @@ impl Pairs {
     /// Takes the configuration at the current positions, with pass 1 in the same neighbour
     /// walk: `aux` as [`super::equations::gradients_and_walls`] leaves it (fluid and buffers:
     /// [d rho/dx, d rho/dy, lambda_min, e], from the pairs' kernel values; walls: their
-    /// extrapolated [p, rho, u, v]), to the bit. `vol` holds the volumes.
+    /// extrapolated [p, rho, u, v]), to the bit. `vol` holds the volumes; no particle has moved
+    /// more than `moved` since the grid's sort.
     pub fn build(
         &mut self,
         m: &Model,
         parts: &Particles,
         vol: &[f64],
         grid: &CellGrid,
+        moved: f64,
         aux: &mut Vec<[f64; 4]>,
     ) {
         let n = parts.len();
@@ -146,7 +148,7 @@ impl Pairs {
                     let tag = |b: usize| b as u32 | (flags[b] as u32) << FLAG_SHIFT;
                     if wall(a) {
                         // W_wf only, for the pressure's extrapolation.
-                        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+                        grid.for_each_neighbour_moved(a, x, y, support, moved, |b, rx, ry, r2| {
                             if flags[b] & FLUID_LIKE != 0 {
                                 let (rx, ry, w) = (rx as f32, ry as f32, m.kernel.w(r2.sqrt()) as f32);
                                 out.pairs.push(Pair { b: tag(b), rx, ry, f: 0.0, c: 0.0, k: w });
@@ -158,7 +160,7 @@ impl Pairs {
                         let rho_a = parts.rho[a];
                         // Buffers take pass 1 only; the sub-steps sum over the fluid's pairs.
                         let keep = parts.kind[a] == Kind::Fluid;
-                        grid.for_each_neighbour(a, x, y, support, |b, rx, ry, r2| {
+                        grid.for_each_neighbour_moved(a, x, y, support, moved, |b, rx, ry, r2| {
                             let (w, f) = m.kernel.w_and_grad(r2.sqrt());
                             g.add(w, f * vol[b], vol[b], parts.rho[b] - rho_a, rx, ry);
                             if keep {

@@ -34,7 +34,7 @@ impl Solver {
     pub(super) fn dual_step(&mut self, dt: f64, n: usize) -> f64 {
         let t1 = std::time::Instant::now();
         equations::volumes(&self.model, &self.parts, &mut self.vol);
-        self.pairs.build(&self.model, &self.parts, &self.vol, &self.grid, &mut self.aux);
+        self.pairs.build(&self.model, &self.parts, &self.vol, &self.grid, self.moved, &mut self.aux);
         self.walls_from_aux();
         self.work.time_pass1 += t1.elapsed().as_secs_f64();
         // The background balance alone, kept for the sub-steps.
@@ -42,12 +42,8 @@ impl Solver {
         self.rates.resize(self.parts.len(), [0.0; 3]);
         self.balance_background();
         self.balance.clone_from(&self.rates);
-        // Drho at the start, in this configuration.
-        let t1 = std::time::Instant::now();
-        acoustic::pack(&self.model, &self.parts, &self.vol, &mut self.packed);
-        acoustic::continuity(&self.model, &self.parts, &self.packed, &self.pairs, &mut self.rates);
-        self.keep_drho();
-        self.work.time_pass2 += t1.elapsed().as_secs_f64();
+        // The first half-drift takes Drho from the last sub-step, as a Verlet step does.
+        self.packed.resize(self.parts.len(), acoustic::State::default());
         let n_fluid = self.parts.kind.par_iter().with_min_len(4096).filter(|&&k| k == Kind::Fluid).count();
         let sub = dt / n as f64;
         let mut int_time = 0.0;

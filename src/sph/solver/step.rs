@@ -196,7 +196,7 @@ impl Solver {
     }
 
     /// `parts.drho` from the continuity sum in `rates`.
-    pub(super) fn keep_drho(&mut self) {
+    fn keep_drho(&mut self) {
         let (p, r) = (&mut self.parts, &self.rates);
         p.drho.par_iter_mut().zip(r).with_min_len(4096).for_each(|(d, r)| *d = r[2]);
     }
