@@ -15,9 +15,10 @@ use jetsph::sph::Solver;
 /// once the flow under the spreading surface hump has settled (the averages over 1.4-2.0 s and
 /// 2.0-2.6 s agree within 0.06 J0 at each station, 0.03 with the symplectic scheme; over
 /// 0.8-1.4 s, still gathering, J reaches 1.10 J0 at 5 b; both at CFL 0.5). Measured with the
-/// scene's dual-criteria stepping at CFL 0.45: J / J0 = 0.945, 0.978, 1.043, 1.004, 0.996 (Verlet
-/// 0.966, 0.985, 1.009, 0.992, 1.015); mass flux 1.011 rho0 U0 b (the buffer's density at 0.2 m
-/// depth is 1 % above rho0); fluid count 0.9994 of the window's start at its end.
+/// scene's dual-criteria stepping at CFL 0.55: J / J0 = 0.938, 0.927, 0.989, 0.953, 0.997 (at
+/// 0.45: 0.939, 0.971, 0.986, 0.968, 1.022; Verlet at 0.45: 0.966, 0.985, 1.009, 0.992, 1.015);
+/// mass flux 1.011 rho0 U0 b (the buffer's density at 0.2 m depth is 1 % above rho0); fluid
+/// count 0.9983 of the window's start at its end.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = jet_run("tank-bottom-jet", &[], 0.0, [1.4, 2.6], &[1.0, 2.0, 3.0, 4.0, 5.0]);

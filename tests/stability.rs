@@ -329,11 +329,13 @@ fn shifting_leaves_buffers_alone() {
 /// worst, mass booked to 5.5e-12 kg/m. Under the scene's dual-criteria stepping at CFL 0.45
 /// (2026-12-22, 408 s on two cores): with tau = 700 h / c0 the count within 0.41 %, the level
 /// 0.9906-1.0000 H (worst at t = 12 s), the far level 0.9831 H at worst, mass booked to
-/// 1.1e-11 kg/m; with tau = 1000 the level reached 0.9896 H at t = 9.5 s. (Measurements:
+/// 1.1e-11 kg/m; with tau = 1000 the level reached 0.9896 H at t = 9.5 s. At the scene's CFL
+/// 0.55 (2026-12-22, 321 s on two cores): the count within 0.42 %, the level 0.9907-1.0000 H
+/// (worst at t = 47.5 s), the far level 0.9816 H at worst, mass booked to 2.3e-11 kg/m. (Measurements:
 /// docs/notes/2026-12-21-tank-long-run.md, docs/notes/2026-12-22-tank-cfl.md,
 /// docs/notes/2026-12-22-dual-criteria.md.)
 #[test]
-#[ignore = "slow tier: 50 flow-through times, about 7 minutes"]
+#[ignore = "slow tier: 50 flow-through times, about 6 minutes"]
 fn tank_bottom_jet_fifty_flow_through_times() {
     tank_bottom_jet_long_run(50.0);
 }

@@ -40,7 +40,7 @@ fn num(row: &HashMap<String, String>, k: &str) -> f64 {
     row[k].parse().unwrap_or_else(|_| panic!("{k} = {:?}", row[k]))
 }
 
-/// Both speeds measured, the faster jet penetrating further (measured 0.156 m at 1 m/s, 7.8 b,
+/// Both speeds measured, the faster jet penetrating further (measured 0.149 m at 1 m/s, 7.5 b,
 /// against 0.072 m at 0.5 m/s), the mass books exact; a second sweep into the same folder runs
 /// nothing; the plan's jobs, run two at a time by GNU parallel (or xargs where it is missing)
 /// and collected, give the same rows but for the timings.
