@@ -16,7 +16,8 @@ use crate::sph::snapshot::Kind;
 const SKIN_STEPS: f64 = 3.0;
 
 /// The widest skin of dual-criteria time stepping, in h: wide enough for an advection step's
-/// displacements (the lists serve the open boundaries and shifting after the step's motion).
+/// displacements (the grid's cells serve the open boundaries and shifting after the step's
+/// motion; no lists are built under it).
 const DUAL_SKIN: f64 = 1.0;
 
 impl Solver {
