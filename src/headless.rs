@@ -32,6 +32,8 @@ pub struct RunOptions {
     /// Boxes [x0, x1, y0, y1] (m) whose fluid is marked before the first step
     /// ([`Solver::mark_fluid_in`]).
     pub marks: Vec<[f64; 4]>,
+    /// The backend that steps the run.
+    pub backend: crate::backend::Backend,
 }
 
 /// What a run produced.
@@ -113,6 +115,11 @@ fn run_from(
         }
         Some(s) => (Run::resumed(scene.clone(), s.solver, s.next_output), s.mass_initial, s.row),
     };
+    if let Some(line) = run.use_backend(opts.backend).map_err(anyhow::Error::msg)?
+        && opts.progress
+    {
+        eprintln!("{line}");
+    }
     for &[x0, x1, y0, y1] in &opts.marks {
         run.solver_mut().mark_fluid_in([x0, x1], [y0, y1]);
     }

@@ -4,8 +4,11 @@
 //! [`sph::Snapshot`]s feed the [`output`] writers and the diagnostics.
 
 pub mod app;
+pub mod backend;
 pub mod bench;
 pub mod diagnostics;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 #[cfg(feature = "gui")]
 pub mod gui;
 pub mod headless;

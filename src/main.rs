@@ -31,6 +31,10 @@ struct Cli {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", global = true)]
     threads: Option<usize>,
+    /// What steps the solver: cpu (the reference), gpu (wgpu compute; dual-criteria stepping
+    /// of scenes without open boundaries), or auto (the GPU where a hardware adapter exists).
+    #[arg(long, value_name = "cpu|gpu|auto", default_value = "cpu", value_parser = parse_backend)]
+    backend: jetsph::backend::Backend,
     /// List the built-in scenes and exit.
     #[arg(long)]
     list_cases: bool,
@@ -147,6 +151,10 @@ enum Command {
     Sweep(jetsph::sweep::command::SweepArgs),
 }
 
+fn parse_backend(s: &str) -> Result<jetsph::backend::Backend, String> {
+    s.parse()
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
@@ -217,6 +225,9 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         return Err("--frame-every: must be positive".into());
     }
     arrow_style(&cli)?;
+    if !cli.no_window && cli.backend != jetsph::backend::Backend::Cpu {
+        return Err("--backend: the window steps its solver on the CPU; the GPU backend runs headless (add --no-window)".into());
+    }
     if !cli.no_window {
         return open_window(loaded, &cli);
     }
@@ -230,6 +241,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         interrupt: Some(interrupt_on_signals()?),
         save_state: cli.save_state,
         marks: cli.mark.clone(),
+        backend: cli.backend,
     };
     let report = match &cli.frames {
         None => headless::run(&loaded.scene, &opts).map_err(|e| format!("{e:#}"))?,
@@ -294,6 +306,7 @@ fn restart(file: &std::path::Path, cli: &Cli) -> Result<ExitCode, String> {
         interrupt: Some(interrupt_on_signals()?),
         save_state: cli.save_state,
         marks: cli.mark.clone(),
+        backend: cli.backend,
     };
     let report = headless::restart(&r.scene, &opts, r.state).map_err(|e| format!("{e:#}"))?;
     Ok(report_end(&report, opts.out.as_deref()))

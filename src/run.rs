@@ -2,6 +2,7 @@
 //! window's solver thread share. Every step ends at or before the next output time, so both
 //! reach the same states there, bit for bit, and record the same rows.
 
+use crate::backend::{Backend, Stepper};
 use crate::diagnostics::SeriesRow;
 use crate::diagnostics::jet::{self, JetRow};
 use crate::scene::Scene;
@@ -25,6 +26,7 @@ pub fn output_time(k: u64, every: f64, t_end: f64) -> f64 {
 pub struct Run {
     scene: Scene,
     solver: Solver,
+    stepper: Stepper,
     every: f64,
     /// The index of the next output time.
     k: u64,
@@ -45,13 +47,21 @@ impl Run {
     pub fn new(scene: Scene) -> Self {
         let solver = Solver::new(&scene);
         let every = output_interval(&scene);
-        Run { scene, solver, every, k: 1 }
+        Run { scene, solver, stepper: Stepper::Cpu, every, k: 1 }
     }
 
     /// A run continuing from a saved state: `solver` as saved, its clock at output index `k`.
     pub fn resumed(scene: Scene, solver: Solver, k: u64) -> Self {
         let every = output_interval(&scene);
-        Run { scene, solver, every, k }
+        Run { scene, solver, stepper: Stepper::Cpu, every, k }
+    }
+
+    /// Steps the run on `backend` from now on; returns the line that says which was chosen
+    /// (none where the CPU was asked for), or why it cannot be had.
+    pub fn use_backend(&mut self, backend: Backend) -> Result<Option<String>, String> {
+        let (stepper, line) = Stepper::choose(backend, &self.solver)?;
+        self.stepper = stepper;
+        Ok(line)
     }
 
     /// The index of the next output time (the run's clock, as a saved state keeps it).
@@ -102,7 +112,7 @@ impl Run {
     /// the output time (its rows are then due), or the instability that stopped the solver.
     pub fn step(&mut self, t_max: f64) -> Result<bool, Instability> {
         let t_out = self.next_output();
-        let result = self.solver.step(t_out.min(t_max));
+        let result = self.stepper.step(&mut self.solver, t_out.min(t_max));
         let reached = self.solver.time() >= t_out;
         if reached {
             self.k += 1;

@@ -7,6 +7,7 @@
 mod build;
 mod checks;
 mod dual;
+mod external;
 mod nozzle;
 mod step;
 
@@ -21,6 +22,7 @@ use super::snapshot::{Kind, Snapshot};
 use crate::scene::{Block, Integrator, Side};
 
 pub use checks::{Instability, MAX_DENSITY_ERROR, MIN_FLUID_SHARE};
+pub use external::{ExternalSetup, ExternalState, ExternalStep};
 
 /// Totals over the fluid, for series.csv and the summary.
 #[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]

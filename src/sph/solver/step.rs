@@ -23,7 +23,7 @@ const DUAL_SKIN: f64 = 1.0;
 impl Solver {
     /// Sorts the particles by cell (for a range of 2h + skin) so neighbours are close in memory
     /// and the grid serves every stage of the step.
-    fn sort_by_cell(&mut self) {
+    pub(super) fn sort_by_cell(&mut self) {
         let t0 = std::time::Instant::now();
         if self.keeps_lists() {
             self.wrap_positions();
@@ -204,7 +204,7 @@ impl Solver {
 
     /// Before Verlet's first step: one full evaluation gives Drho^0 and the largest |a|.
     /// Particles created later (buffers, nozzle lanes) start with Drho = 0.
-    fn verlet_start(&mut self) {
+    pub(super) fn verlet_start(&mut self) {
         self.evaluate();
         self.keep_verlet_rates();
         self.verlet_ready = true;
@@ -254,7 +254,7 @@ impl Solver {
     }
 
     /// Largest |v| over the fluid and the buffers.
-    fn v_max(&self) -> f64 {
+    pub(super) fn v_max(&self) -> f64 {
         let p = &self.parts;
         (0..p.len())
             .into_par_iter()
@@ -290,37 +290,7 @@ impl Solver {
             self.evaluate();
             self.maxima()
         };
-        let h = self.model.kernel.h();
-        let (k_visc, nu) = (self.model.viscosity.dt_factor(), self.model.viscosity.nu());
-        let mut dt = if dual {
-            let u_ref = self.model.c0 / self.rule.sound.mach_factor;
-            integrator::advection_step(super::dual::ADVECTION_CFL, k_visc, h, nu, v_max.max(u_ref), a_max)
-        } else {
-            integrator::time_step(self.cfl, k_visc, h, self.model.c0, nu, v_max, a_max)
-        };
-        // Keep the step's displacement within a third of the neighbour skin (half is the
-        // limit; the margin covers stage velocities above the step-start ones), and size the
-        // next step's skin to what this one needed.
-        // Shifting adds at most 0.05 dx to a particle's displacement.
-        let shift = if self.shifting { 0.05 * self.dx } else { 0.0 };
-        // Where lists are kept over steps, the skin is sized for about three of them.
-        let reach = |dt: f64| dt * (v_max + a_max * dt) + shift;
-        // An advection step takes its configuration once, so its lists serve it alone.
-        let steps = if self.keeps_lists() && !dual { SKIN_STEPS } else { 1.0 };
-        let widest = if dual { DUAL_SKIN } else { 0.5 };
-        self.skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, widest * h);
-        // 1.5 reach within what is left of half the skin (the whole third of it after a build).
-        let room = (0.5 * self.skin_used - self.moved) / 1.5;
-        if reach(dt) > room {
-            let c = room - shift;
-            dt = dt.min(2.0 * c / (v_max + (v_max * v_max + 4.0 * a_max * c).sqrt()));
-        }
-        if self.t + dt > t_max {
-            dt = (t_max - self.t).max(0.0);
-        } else if self.t + 1.5 * dt > t_max {
-            // Split what is left in two rather than leave a sliver of a step.
-            dt = 0.5 * (t_max - self.t);
-        }
+        let dt = self.plan_step(v_max, a_max, t_max);
         let t_int = std::time::Instant::now();
         let n = self.parts.len();
         if !verlet && !dual {
@@ -397,7 +367,7 @@ impl Solver {
             self.wrap_positions();
         }
         self.wall_contacts += self.hold_off_walls();
-        self.last_reach = reach(dt);
+        self.last_reach = self.reach(dt, v_max, a_max);
         self.work.time_integrate += int_time;
         self.t += dt;
         self.dt = dt;
@@ -454,6 +424,55 @@ impl Solver {
             self.work.time_boundaries += t1.elapsed().as_secs_f64();
         }
         Ok(())
+    }
+
+    /// The step's dt from the speeds and accelerations at its start, never past `t_max`, and
+    /// the skin of the coming sort (`self.skin`): the advection step under dual-criteria
+    /// stepping, else the acoustic, viscous and body-force limits; cut so that 1.5 times its
+    /// displacement bound ([`Self::reach`]) stays within what is left of half the skin.
+    pub(super) fn plan_step(&mut self, v_max: f64, a_max: f64, t_max: f64) -> f64 {
+        let dual = self.integrator == Integrator::Dual;
+        let h = self.model.kernel.h();
+        let (k_visc, nu) = (self.model.viscosity.dt_factor(), self.model.viscosity.nu());
+        let mut dt = if dual {
+            let u_ref = self.model.c0 / self.rule.sound.mach_factor;
+            integrator::advection_step(super::dual::ADVECTION_CFL, k_visc, h, nu, v_max.max(u_ref), a_max)
+        } else {
+            integrator::time_step(self.cfl, k_visc, h, self.model.c0, nu, v_max, a_max)
+        };
+        // Keep the step's displacement within a third of the neighbour skin (half is the
+        // limit; the margin covers stage velocities above the step-start ones), and size the
+        // next step's skin to what this one needed.
+        let reach = |dt: f64| self.reach(dt, v_max, a_max);
+        // Where lists are kept over steps, the skin is sized for about three of them.
+        // An advection step takes its configuration once, so its lists serve it alone.
+        let steps = if self.keeps_lists() && !dual { SKIN_STEPS } else { 1.0 };
+        let widest = if dual { DUAL_SKIN } else { 0.5 };
+        let skin = (3.3 * steps * reach(dt)).clamp(0.1 * h, widest * h);
+        // 1.5 reach within what is left of half the skin (the whole third of it after a build).
+        let room = (0.5 * self.skin_used - self.moved) / 1.5;
+        if reach(dt) > room {
+            let c = room - self.shift_bound();
+            dt = dt.min(2.0 * c / (v_max + (v_max * v_max + 4.0 * a_max * c).sqrt()));
+        }
+        self.skin = skin;
+        if self.t + dt > t_max {
+            dt = (t_max - self.t).max(0.0);
+        } else if self.t + 1.5 * dt > t_max {
+            // Split what is left in two rather than leave a sliver of a step.
+            dt = 0.5 * (t_max - self.t);
+        }
+        dt
+    }
+
+    /// The bound dt (max|v| + max|a| dt) + shifting's on a particle's displacement in a step.
+    pub(super) fn reach(&self, dt: f64, v_max: f64, a_max: f64) -> f64 {
+        dt * (v_max + a_max * dt) + self.shift_bound()
+    }
+
+    /// Shifting adds at most 0.05 dx to a particle's displacement in a step.
+    fn shift_bound(&self) -> f64 {
+        if self.shifting { 0.05 * self.dx } else { 0.0 }
     }
 
     /// Wraps fluid positions into the period (periodic axes only).

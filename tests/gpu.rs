@@ -1,0 +1,176 @@
+//! The GPU backend against the CPU backend, the reference, on small validation scenes under
+//! dual-criteria stepping (f64 on the CPU, f32 on the GPU). Runs on whatever adapter wgpu
+//! finds: Mesa's lavapipe in CI. Where none exists a test says so and passes, unless
+//! JETSPH_REQUIRE_ADAPTER=1 (set by .ci/run) or CI=true, where it fails.
+#![cfg(feature = "gpu")]
+
+mod common;
+
+use jetsph::backend::Backend;
+use jetsph::diagnostics::reference::reference;
+use jetsph::headless::{self, RunOptions, RunReport};
+use jetsph::scene::Scene;
+
+/// Whether a GPU adapter exists; where one is required a missing one fails the test instead.
+fn adapter() -> bool {
+    let required = std::env::var("JETSPH_REQUIRE_ADAPTER").as_deref() == Ok("1")
+        || std::env::var("CI").as_deref() == Ok("true");
+    match jetsph::gpu::Compute::open(false) {
+        Ok(_) => true,
+        Err(e) if required => panic!("an adapter is required here and {e}"),
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            false
+        }
+    }
+}
+
+/// `case` with `set`, under dual-criteria stepping, on `backend`.
+fn run_on(backend: Backend, case: &str, set: &[&str]) -> (Scene, RunReport) {
+    let mut set = set.to_vec();
+    set.push("time.integrator=dual");
+    let sc = common::load(case, &set);
+    let opts = RunOptions { backend, ..RunOptions::default() };
+    let report = headless::run(&sc, &opts).expect("run");
+    assert!(report.instability.is_none(), "{case} on {backend:?}: {:?}", report.instability);
+    (sc, report)
+}
+
+/// The scene's reference measure (its error and secondary measures) on both backends.
+fn both(case: &str, set: &[&str]) -> [(f64, Vec<f64>, RunReport); 2] {
+    [Backend::Cpu, Backend::Gpu].map(|b| {
+        let (sc, r) = run_on(b, case, set);
+        let m = (reference(case).unwrap().error)(&sc, &r.series, &r.last).unwrap();
+        (m.error, m.extra.iter().map(|e| e.1).collect(), r)
+    })
+}
+
+/// Still water: the pressure's RMS error against rho0 g (H - y) after 1 s (three acoustic
+/// crossings of the depth), and the largest speed, as on the CPU; the mass books exact.
+#[test]
+fn hydrostatic_matches_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let [(cpu, cx, cr), (gpu, gx, gr)] = both("hydrostatic", &["time.t_end=1.0"]);
+    eprintln!(
+        "pressure RMS error / (rho0 g H): cpu {cpu:.5}, gpu {gpu:.5}; |v|/sqrt(gH): cpu {}, gpu {}",
+        cx[0], gx[0]
+    );
+    assert!((gpu - cpu).abs() < 0.1 * cpu + 1e-3, "cpu {cpu}, gpu {gpu}");
+    // f32 positions and densities leave a little more noise: 0.00067 and 0.00099.
+    assert!(gx[0] < 0.002, "cpu {}, gpu {}", cx[0], gx[0]);
+    assert_eq!(gr.summary.steps, cr.summary.steps);
+    assert!(gr.summary.mass_balance_error.abs() < 1e-9, "{}", gr.summary.mass_balance_error);
+}
+
+/// The fluid's kinetic energy at every output after the first within `tol` of the CPU's.
+fn energies_agree(cpu: &RunReport, gpu: &RunReport, tol: f64) {
+    for (c, g) in cpu.series.iter().zip(&gpu.series).skip(1) {
+        let (ec, eg) = (c.kinetic_energy, g.kinetic_energy);
+        assert!((eg / ec - 1.0).abs() < tol, "t = {}: kinetic energy cpu {ec}, gpu {eg}", c.t);
+    }
+}
+
+/// The Taylor-Green vortex (periodic, laminar viscosity, shifting): the kinetic energy's
+/// decay rate over 0.2 s within 1 % of the CPU's (measured: 1.630 and 1.620 s^-1 against the
+/// exact 1.579), and the energy at every output within 1 %.
+#[test]
+fn taylor_green_decays_as_on_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let [(_, cx, cr), (_, gx, gr)] = both("taylor-green", &["time.t_end=0.2"]);
+    let (cpu, gpu) = (cx[0], gx[0]);
+    eprintln!("decay rate: cpu {cpu:.4}, gpu {gpu:.4} s^-1");
+    assert!((gpu / cpu - 1.0).abs() < 0.01, "cpu {cpu}, gpu {gpu}");
+    energies_agree(&cr, &gr, 0.01);
+}
+
+/// The dam break at half the scene's resolution: the surge front at every output within one
+/// particle spacing of the CPU's, and the kinetic energy within 3 %.
+#[test]
+fn dam_break_front_runs_as_on_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let set = ["resolution.dx=0.0125", "time.t_end=0.2", "output.every=0.04"];
+    let [cpu, gpu] = [Backend::Cpu, Backend::Gpu].map(|b| run_on(b, "dam-break", &set));
+    let dx = 0.0125;
+    let front = |r: &RunReport| jetsph::diagnostics::surge_front(&r.last, dx);
+    let (fc, fg) = (front(&cpu.1), front(&gpu.1));
+    eprintln!("front at 0.2 s: cpu {fc:.4} m, gpu {fg:.4} m");
+    assert!((fc - fg).abs() < dx, "cpu {fc}, gpu {fg}");
+    energies_agree(&cpu.1, &gpu.1, 0.03);
+}
+
+/// Poiseuille flow (periodic in x, no-slip walls, laminar viscosity) started from rest: the
+/// profile's error against the parabola at t = 1 s as on the CPU.
+#[test]
+fn poiseuille_profile_matches_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let [(cpu, _, _), (gpu, _, _)] = both("poiseuille", &[]);
+    eprintln!("profile L2 error: cpu {cpu:.5}, gpu {gpu:.5}");
+    assert!((gpu - cpu).abs() < 0.1 * cpu + 2e-3, "cpu {cpu}, gpu {gpu}");
+}
+
+/// Two runs on one device are the same to the bit (the sort's order within a cell does not
+/// depend on the atomics' order).
+#[test]
+fn gpu_runs_repeat_bit_for_bit() {
+    if !adapter() {
+        return;
+    }
+    let set = ["time.t_end=0.05", "output.every=0.025"];
+    let a = run_on(Backend::Gpu, "taylor-green", &set).1;
+    let b = run_on(Backend::Gpu, "taylor-green", &set).1;
+    assert!(a.last.x == b.last.x && a.last.u == b.last.u && a.last.p == b.last.p, "runs differ");
+    assert_eq!(
+        a.series.iter().map(|r| r.kinetic_energy).collect::<Vec<_>>(),
+        b.series.iter().map(|r| r.kinetic_energy).collect::<Vec<_>>()
+    );
+}
+
+/// A scene the backend cannot run, and an adapter that does not exist, are one-line errors
+/// with exit code 2; `auto` falls back to the CPU and says why.
+#[test]
+fn gpu_refusals_are_one_line_errors() {
+    let out = common::jetsph(&["tank-bottom-jet", "--no-window", "--backend", "gpu", "-q"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let line = err.lines().find(|l| l.starts_with("error: --backend")).unwrap_or_default().to_string();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(line.contains("open boundaries") && line.contains("--backend cpu"), "{line}");
+    let out = common::jetsph(&["hydrostatic", "--no-window", "--backend", "gpu", "-q"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("time.integrator=dual"), "{err}");
+    let none = std::process::Command::new(env!("CARGO_BIN_EXE_jetsph"))
+        .args(["hydrostatic", "--no-window", "--backend", "gpu", "--set", "time.integrator=dual", "-q"])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&none.stderr);
+    assert_eq!(none.status.code(), Some(2), "{err}");
+    assert!(err.contains("no GPU adapter found"), "{err}");
+    let auto = std::process::Command::new(env!("CARGO_BIN_EXE_jetsph"))
+        .args([
+            "hydrostatic",
+            "--no-window",
+            "--backend",
+            "auto",
+            "--set",
+            "time.integrator=dual",
+            "--t-end",
+            "0.01",
+        ])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&auto.stderr);
+    assert!(auto.status.success() && err.contains("backend: cpu (auto: no GPU adapter found"), "{err}");
+    let bad = common::jetsph(&["hydrostatic", "--no-window", "--backend", "tpu"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("allowed: cpu, gpu, auto"));
+}
