@@ -25,6 +25,16 @@ impl std::str::FromStr for Backend {
     }
 }
 
+impl std::fmt::Display for Backend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+            Backend::Auto => "auto",
+        })
+    }
+}
+
 /// What steps a run's solver.
 #[derive(Default)]
 pub enum Stepper {
@@ -69,6 +79,16 @@ impl Stepper {
             Backend::Auto => {
                 Ok((Stepper::Cpu, Some("backend: cpu (auto: built without the `gpu` feature)".into())))
             }
+        }
+    }
+
+    /// Splits the GPU's time by stage from now on (timestamp queries, one pass a dispatch:
+    /// `jetsph bench`): whether it can; the CPU splits its time always.
+    pub fn time_stages(&mut self) -> bool {
+        match self {
+            Stepper::Cpu => true,
+            #[cfg(feature = "gpu")]
+            Stepper::Gpu(g) => g.time_stages(),
         }
     }
 

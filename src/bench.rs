@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 
+use crate::backend::{Backend, Stepper};
 use crate::scene;
 use crate::sph::Solver;
 
@@ -42,6 +43,11 @@ pub struct BenchArgs {
     /// Scene field overrides for `--scenes`, as for a run (`--set time.integrator=symplectic`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// What steps the solver: cpu, gpu (with `--integrator dual`, or scenes under dual-criteria
+    /// stepping) or auto. The GPU's time is split by stage with timestamp queries where the
+    /// adapter has them (each dispatch then a pass of its own).
+    #[arg(long, value_name = "cpu|gpu|auto", default_value = "cpu", value_parser = |s: &str| s.parse::<Backend>())]
+    pub backend: Backend,
 }
 
 /// One scene's measured speed (`--scenes`).
@@ -66,12 +72,22 @@ pub const STAGES: [&str; 9] =
 
 /// Runs one scene from t = 0 for `seconds` of wall time (or to its t_end), writing its outputs
 /// into `out` as a headless run does, and splits the time by stage.
-pub fn measure_scene(case: &str, set: &[String], seconds: f64, out: &std::path::Path) -> Result<SceneRow> {
+pub fn measure_scene(
+    case: &str,
+    set: &[String],
+    seconds: f64,
+    out: &std::path::Path,
+    backend: Backend,
+) -> Result<SceneRow> {
     let loaded = scene::load(case, set).map_err(|e| anyhow::anyhow!("{e}"))?;
     let sc = loaded.scene;
     let mut dir = Some(crate::output::OutputDir::create(out, sc.output.snapshots)?);
     let start = Instant::now();
     let mut run = crate::run::Run::new(sc.clone());
+    run.use_backend(backend).map_err(anyhow::Error::msg)?;
+    if !run.time_stages() {
+        eprintln!("{case}: the GPU adapter has no timestamp queries: its time shows as integ");
+    }
     let mut t_output = 0.0;
     let t0 = Instant::now();
     crate::headless::write_record(&run, dir.as_mut())?;
@@ -117,7 +133,8 @@ pub fn measure_scene(case: &str, set: &[String], seconds: f64, out: &std::path::
 /// `jetsph bench --scenes`: each scene's speed and where its time goes, as a table.
 pub fn run_scenes(args: &BenchArgs) -> Result<()> {
     println!(
-        "threads: {}, {} s of wall time a scene{}",
+        "backend: {}, threads: {}, {} s of wall time a scene{}",
+        args.backend,
         rayon::current_num_threads(),
         args.seconds,
         if args.set.is_empty() { String::new() } else { format!(", --set {}", args.set.join(" --set ")) }
@@ -133,7 +150,7 @@ pub fn run_scenes(args: &BenchArgs) -> Result<()> {
     let root = std::env::temp_dir().join(format!("jetsph-bench-{}", std::process::id()));
     for case in &args.scenes {
         let dir = root.join(case.replace(['/', '.'], "_"));
-        let r = measure_scene(case, &args.set, args.seconds, &dir);
+        let r = measure_scene(case, &args.set, args.seconds, &dir, args.backend);
         let _ = std::fs::remove_dir_all(&dir);
         let r = r?;
         print!(
@@ -168,7 +185,14 @@ pub struct BenchRow {
 }
 
 /// Measures one size.
-pub fn measure(n: usize, steps: u64, repeat: u32, h_over_dx: f64, integrator: &str) -> Result<BenchRow> {
+pub fn measure(
+    n: usize,
+    steps: u64,
+    repeat: u32,
+    h_over_dx: f64,
+    integrator: &str,
+    backend: Backend,
+) -> Result<BenchRow> {
     let side = ((n as f64).sqrt().round() as usize).max(min_side(h_over_dx));
     let dx = 1.0 / side as f64;
     let set = [
@@ -180,17 +204,25 @@ pub fn measure(n: usize, steps: u64, repeat: u32, h_over_dx: f64, integrator: &s
     ];
     let loaded = scene::load("taylor-green", &set).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut solver = Solver::new(&loaded.scene);
-    for _ in 0..2 {
-        solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (mut stepper, _) = Stepper::choose(backend, &solver).map_err(anyhow::Error::msg)?;
+    if !stepper.time_stages() {
+        eprintln!("the GPU adapter has no timestamp queries: its time shows as integ");
     }
+    let mut steps_of = |solver: &mut Solver, k: u64| -> Result<()> {
+        match &mut stepper {
+            #[cfg(feature = "gpu")]
+            Stepper::Gpu(g) => g.advance_within(solver, f64::INFINITY, k),
+            _ => (0..k).try_for_each(|_| solver.step(f64::INFINITY)),
+        }
+        .map_err(|e| anyhow::anyhow!("{e}"))
+    };
+    steps_of(&mut solver, 2)?;
     // The fastest of `repeat` timed blocks, with its work counters.
     let mut best: Option<(f64, crate::sph::Work, crate::sph::Work)> = None;
     for _ in 0..repeat.max(1) {
         let w0 = solver.work();
         let start = Instant::now();
-        for _ in 0..steps {
-            solver.step(f64::INFINITY).map_err(|e| anyhow::anyhow!("{e}"))?;
-        }
+        steps_of(&mut solver, steps)?;
         let wall = start.elapsed().as_secs_f64();
         if best.as_ref().is_none_or(|b| wall < b.0) {
             best = Some((wall, w0, solver.work()));
@@ -258,6 +290,9 @@ pub fn check(args: &BenchArgs) -> Result<()> {
     if args.repeat == 0 {
         bail!("--repeat: must be >= 1 (got 0)");
     }
+    if args.backend != Backend::Cpu && args.scenes.is_empty() && args.integrator != "dual" {
+        bail!("--backend {}: the GPU backend steps --integrator dual only", args.backend);
+    }
     Ok(())
 }
 
@@ -268,7 +303,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return run_scenes(args);
     }
     println!(
-        "threads: {}, h/dx = {}, integrator = {}, {} steps a size, best of {}",
+        "backend: {}, threads: {}, h/dx = {}, integrator = {}, {} steps a size, best of {}",
+        args.backend,
         rayon::current_num_threads(),
         args.h_over_dx,
         args.integrator,
@@ -280,7 +316,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "particles", "updates/s", "ns/update", "neigh%", "sums%", "integ%", "neighbours", "peak RSS MB"
     );
     for &n in &args.sizes {
-        let r = measure(n, args.steps, args.repeat, args.h_over_dx, &args.integrator)?;
+        let r = measure(n, args.steps, args.repeat, args.h_over_dx, &args.integrator, args.backend)?;
         println!(
             "{:>10} {:>14.4e} {:>10.1} {:>8.1} {:>8.1} {:>8.1} {:>10.1} {:>12.0}",
             r.particles,

@@ -64,6 +64,11 @@ impl Run {
         Ok(line)
     }
 
+    /// Splits the backend's time by stage from now on (see [`Stepper::time_stages`]).
+    pub fn time_stages(&mut self) -> bool {
+        self.stepper.time_stages()
+    }
+
     /// The index of the next output time (the run's clock, as a saved state keeps it).
     pub fn next_output_index(&self) -> u64 {
         self.k

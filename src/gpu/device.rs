@@ -42,6 +42,8 @@ impl Compute {
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("jetsph compute"),
+            // Timestamps, where the adapter has them, split `jetsph bench`'s time by stage.
+            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             required_limits: limits,
             ..Default::default()
         }))

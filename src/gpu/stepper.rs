@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::device::Compute;
-use super::layout::{self, Buffers, Params, Particle, RESULT_SLOTS, SCAN_BLOCK, WORKGROUP};
+use super::layout::{self, Buffers, Params, Particle, RESULT_SLOTS, WORKGROUP};
 use crate::sph::snapshot::Kind;
 use crate::sph::solver::{ExternalSetup, ExternalState, ExternalStep};
 use crate::sph::{Instability, Solver};
@@ -25,6 +25,10 @@ pub struct GpuStepper {
     pipelines: std::collections::HashMap<&'static str, wgpu::ComputePipeline>,
     params: Params,
     setup: ExternalSetup,
+    /// Timestamp queries, where stages are timed, and the seconds they read since the last
+    /// advance, in [`crate::sph::Work`]'s order of stages.
+    timing: Option<Timing>,
+    stage_seconds: [f64; 7],
 }
 
 impl GpuStepper {
@@ -82,7 +86,16 @@ impl GpuStepper {
             });
             pipelines.insert(*name, p);
         }
-        Ok(GpuStepper { compute, bufs, bind, pipelines, params, setup })
+        Ok(GpuStepper {
+            compute,
+            bufs,
+            bind,
+            pipelines,
+            params,
+            setup,
+            timing: None,
+            stage_seconds: [0.0; 7],
+        })
     }
 
     /// The adapter, for the one line that says where a run goes.
@@ -92,11 +105,22 @@ impl GpuStepper {
 
     /// Steps `solver` to `t_target` (or until unstable) on the GPU, then writes its state back.
     pub fn advance(&mut self, solver: &mut Solver, t_target: f64) -> Result<(), Instability> {
+        self.advance_within(solver, t_target, u64::MAX)
+    }
+
+    /// [`Self::advance`] for at most `steps` advection steps.
+    pub fn advance_within(
+        &mut self,
+        solver: &mut Solver,
+        t_target: f64,
+        steps: u64,
+    ) -> Result<(), Instability> {
         let start = Instant::now();
         let (mut v_max, mut a_max) = solver.prepare_external();
         self.upload(solver);
         let mut bad = false;
-        while solver.time() < t_target && !bad {
+        let first = solver.steps();
+        while solver.time() < t_target && !bad && solver.steps() - first < steps {
             let s = solver.plan_external_step(v_max, a_max, t_target);
             if s.dt <= 0.0 {
                 break;
@@ -114,7 +138,12 @@ impl GpuStepper {
         }
         let state = self.download(solver.model().rho0);
         let checked = solver.take_external_state(&state);
-        solver.book_external_time(start.elapsed().as_secs_f64());
+        // Timed: each stage's device time; the rest of the wall time stays unbooked.
+        let stages = match self.timing {
+            Some(_) => std::mem::take(&mut self.stage_seconds),
+            None => [0.0, 0.0, 0.0, 0.0, start.elapsed().as_secs_f64(), 0.0, 0.0],
+        };
+        solver.book_external_time(stages);
         checked
     }
 
@@ -151,52 +180,82 @@ impl GpuStepper {
         // The lowest failing id starts at the largest.
         queue.write_buffer(&self.bufs.result, 4 * layout::R_BAD_ID as u64, bytemuck::bytes_of(&u32::MAX));
         let groups = n.div_ceil(WORKGROUP);
-        let cells = self.params.n_blocks;
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("sort"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, &self.bind, &[]);
-            for name in SORT.iter().filter(|s| !s.is_empty()) {
-                let g = match *name {
-                    "scan_local" | "scan_add" => cells,
+        let sort: Vec<(&str, u32)> = SORT
+            .iter()
+            .filter(|s| !s.is_empty())
+            .map(|&name| {
+                let g = match name {
+                    "scan_local" | "scan_add" => self.params.n_blocks,
                     "scan_top" => 1,
                     _ => groups,
                 };
-                pass.set_pipeline(&self.pipelines[name]);
-                pass.dispatch_workgroups(g, 1, 1);
-            }
+                (name, g)
+            })
+            .collect();
+        let mut rest: Vec<(&str, u32)> = START.iter().map(|&name| (name, groups)).collect();
+        for _ in 0..s.substeps {
+            rest.extend(SUBSTEP.iter().map(|&name| (name, groups)));
         }
-        enc.copy_buffer_to_buffer(&self.bufs.parts_b, 0, &self.bufs.parts, 0, None);
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("step"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, &self.bind, &[]);
-            let mut run = |name: &str| {
-                pass.set_pipeline(&self.pipelines[name]);
-                pass.dispatch_workgroups(groups, 1, 1);
-            };
-            START.iter().for_each(|s| run(s));
-            for _ in 0..s.substeps {
-                SUBSTEP.iter().for_each(|s| run(s));
-            }
-            for name in END {
-                if name.starts_with("shift") && !self.setup.shifting {
-                    continue;
+        let shifting = self.setup.shifting;
+        rest.extend(END.iter().filter(|n| shifting || !n.starts_with("shift")).map(|&name| (name, groups)));
+        let timed = self.timing.as_mut().map(|t| {
+            t.ensure(device, 2 * (sort.len() + rest.len()) as u32);
+            &*t
+        });
+        let mut k = 0;
+        let mut passes = |enc: &mut wgpu::CommandEncoder, list: &[(&str, u32)]| {
+            // One pass for the list, or one a dispatch where each is timed.
+            let chunks: Vec<&[(&str, u32)]> =
+                if timed.is_some() { list.chunks(1).collect() } else { vec![list] };
+            for chunk in chunks {
+                let timestamp_writes = timed.map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.queries,
+                    beginning_of_pass_write_index: Some(2 * k),
+                    end_of_pass_write_index: Some(2 * k + 1),
+                });
+                k += 1;
+                let mut pass =
+                    enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes });
+                pass.set_bind_group(0, &self.bind, &[]);
+                for &(name, g) in chunk {
+                    pass.set_pipeline(&self.pipelines[name]);
+                    pass.dispatch_workgroups(g, 1, 1);
                 }
-                run(name);
             }
-        }
+        };
+        passes(&mut enc, &sort);
+        enc.copy_buffer_to_buffer(&self.bufs.parts_b, 0, &self.bufs.parts, 0, None);
+        passes(&mut enc, &rest);
         let bytes = 4 * RESULT_SLOTS as u64;
         enc.copy_buffer_to_buffer(&self.bufs.result, 0, &self.bufs.result_read, 0, bytes);
+        if let Some(t) = timed {
+            let q = 2 * (sort.len() + rest.len()) as u32;
+            enc.resolve_query_set(&t.queries, 0..q, &t.resolve, 0);
+            enc.copy_buffer_to_buffer(&t.resolve, 0, &t.read, 0, 8 * q as u64);
+        }
         queue.submit([enc.finish()]);
         let data = read(device, &self.bufs.result_read);
         let mut r = [0u32; RESULT_SLOTS];
         r.copy_from_slice(bytemuck::cast_slice(&data));
+        if let Some(t) = &self.timing {
+            let ticks: Vec<u64> = bytemuck::cast_slice(&read(device, &t.read)).to_vec();
+            let period = queue.get_timestamp_period() as f64 * 1e-9;
+            for (i, &(name, _)) in sort.iter().chain(&rest).enumerate() {
+                let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+                self.stage_seconds[stage_of(name)] += dt;
+            }
+        }
         r
+    }
+
+    /// Times each stage with timestamp queries from now on (`jetsph bench`; one pass a
+    /// dispatch), where the device has them; returns whether it does.
+    pub fn time_stages(&mut self) -> bool {
+        if !self.compute.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return false;
+        }
+        self.timing = Some(Timing::new(&self.compute.device, 256));
+        true
     }
 
     /// The particles' state from the device, in its order.
@@ -239,5 +298,51 @@ fn read(device: &wgpu::Device, buf: &wgpu::Buffer) -> Vec<u8> {
     data
 }
 
-#[allow(dead_code)]
-const _: () = assert!(SCAN_BLOCK == 256);
+/// The stage (in [`crate::sph::Work`]'s order) a shader entry point's time counts to.
+fn stage_of(name: &str) -> usize {
+    match name {
+        "pass1" | "walls_apply" | "finish" | "wall_pressure" => 1,
+        "momentum" | "continuity" => 2,
+        "shift_compute" | "shift_apply" => 3,
+        "drift" | "kick" | "density" => 4,
+        "speed" | "hold" | "check" => 6,
+        _ => 0,
+    }
+}
+
+/// A query set for a step's timestamps, with its resolve and readback buffers.
+struct Timing {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    capacity: u32,
+}
+
+impl Timing {
+    fn new(device: &wgpu::Device, capacity: u32) -> Timing {
+        let queries = device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("stages"),
+            ty: wgpu::QueryType::Timestamp,
+            count: capacity,
+        });
+        let buffer = |label, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 8 * capacity as u64,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let resolve =
+            buffer("stages resolve", wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC);
+        let read = buffer("stages read", wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+        Timing { queries, resolve, read, capacity }
+    }
+
+    /// Room for `count` timestamps (a step with more sub-steps than any before).
+    fn ensure(&mut self, device: &wgpu::Device, count: u32) {
+        if count > self.capacity {
+            *self = Timing::new(device, count.next_power_of_two().min(wgpu::QUERY_SET_MAX_QUERIES));
+        }
+    }
+}

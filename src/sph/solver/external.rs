@@ -126,10 +126,24 @@ impl Solver {
         self.work.particle_updates += (s.substeps * n_fluid) as u64;
     }
 
-    /// Adds `seconds` of a backend's stepping to the work's integration time (the backend does
-    /// not split its time by stage).
-    pub fn book_external_time(&mut self, seconds: f64) {
-        self.work.time_integrate += seconds;
+    /// Adds a backend's seconds by stage, in [`super::Work`]'s order: neighbour search, pass 1,
+    /// pass 2, shifting, integration, open boundaries, checks.
+    pub fn book_external_time(&mut self, stages: [f64; 7]) {
+        let w = &mut self.work;
+        for (t, s) in [
+            &mut w.time_neighbours,
+            &mut w.time_pass1,
+            &mut w.time_pass2,
+            &mut w.time_shifting,
+            &mut w.time_integrate,
+            &mut w.time_boundaries,
+            &mut w.time_checks,
+        ]
+        .into_iter()
+        .zip(stages)
+        {
+            *t += s;
+        }
     }
 
     /// Takes the backend's state: particles in its order, the configuration its last step
