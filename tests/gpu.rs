@@ -116,6 +116,45 @@ fn poiseuille_profile_matches_the_cpu() {
     assert!((gpu - cpu).abs() < 0.1 * cpu + 2e-3, "cpu {cpu}, gpu {gpu}");
 }
 
+/// The default scene in a narrow tank (0.2 m wide) to t = 0.2 s: its open boundaries stay the
+/// CPU solver's, each advection step's pass 1 and sub-steps go to the GPU. The momentum flux
+/// at 1-6 slot widths within 0.5 % of the CPU's (measured: 0.024 % at most), the same
+/// particles created and fluid count within 1 %, the mass books exact on both.
+#[test]
+fn tank_bottom_jet_runs_as_on_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let set = ["domain.x=[-0.1,0.1]", "fluid.blocks=[{x=[-0.1,0.1],y=[0.0,0.2]}]", "time.t_end=0.2"];
+    let runs = [Backend::Cpu, Backend::Gpu].map(|b| {
+        let mut run = jetsph::run::Run::new(common::load("tank-bottom-jet", &set));
+        run.use_backend(b).unwrap();
+        let mass0 = run.solver().totals().mass;
+        while !run.finished() {
+            run.step(f64::INFINITY).unwrap();
+        }
+        let rec = run.record(true, false);
+        let s = run.solver();
+        let books = (s.totals().mass - (mass0 + s.mass_in() - s.mass_out())) / mass0;
+        assert!(books.abs() < 1e-12, "{b:?}: mass booked to {books:e}");
+        (rec.jet.unwrap(), rec.series, s.created())
+    });
+    let [(jc, sc, cc), (jg, sg, cg)] = &runs;
+    for (c, g) in jc.iter().zip(jg).take(6) {
+        let (a, b) = (c.momentum_flux, g.momentum_flux);
+        eprintln!("J at {:.2} m: cpu {a:.6e}, gpu {b:.6e}", c.section.s);
+        assert!((b / a - 1.0).abs() < 0.005, "at {} m: cpu {a}, gpu {b}", c.section.s);
+    }
+    assert!((cg.abs_diff(*cc) as f64) < 0.01 * *cc as f64, "created: cpu {cc}, gpu {cg}");
+    assert!(
+        sg.n_fluid.abs_diff(sc.n_fluid) as f64 <= 0.01 * sc.n_fluid as f64,
+        "{} {}",
+        sc.n_fluid,
+        sg.n_fluid
+    );
+    assert!((sg.mass_total - sc.mass_total).abs() < 0.01 * sc.mass_total);
+}
+
 /// Two runs on one device are the same to the bit (the sort's order within a cell does not
 /// depend on the atomics' order).
 #[test]
@@ -133,15 +172,10 @@ fn gpu_runs_repeat_bit_for_bit() {
     );
 }
 
-/// A scene the backend cannot run, and an adapter that does not exist, are one-line errors
-/// with exit code 2; `auto` falls back to the CPU and says why.
+/// A scene the backend cannot run (another integrator), and an adapter that does not exist,
+/// are one-line errors with exit code 2; `auto` falls back to the CPU and says why.
 #[test]
 fn gpu_refusals_are_one_line_errors() {
-    let out = common::jetsph(&["tank-bottom-jet", "--no-window", "--backend", "gpu", "-q"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    let line = err.lines().find(|l| l.starts_with("error: --backend")).unwrap_or_default().to_string();
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(line.contains("open boundaries") && line.contains("--backend cpu"), "{line}");
     let out = common::jetsph(&["hydrostatic", "--no-window", "--backend", "gpu", "-q"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");

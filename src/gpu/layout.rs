@@ -175,7 +175,7 @@ pub const R_CONTACTS: usize = 5;
 pub const R_FLUID: usize = 6;
 pub const RESULT_SLOTS: usize = 8;
 
-/// The storage buffers, in binding order 1..=15.
+/// The storage buffers, in binding order 1..=17, for `n` particles (the capacity).
 pub struct Buffers {
     pub params: wgpu::Buffer,
     pub parts: wgpu::Buffer,
@@ -183,6 +183,7 @@ pub struct Buffers {
     pub pos0: wgpu::Buffer,
     pub cell_count: wgpu::Buffer,
     pub result: wgpu::Buffer,
+    pub balance: wgpu::Buffer,
     /// Host-readable copies: the result, the particles and pos0.
     pub result_read: wgpu::Buffer,
     pub parts_read: wgpu::Buffer,
@@ -196,7 +197,7 @@ impl Buffers {
     /// exceeds the device's.
     pub fn new(device: &wgpu::Device, n: u64, n_cells: u64) -> Result<Buffers, String> {
         let limits = device.limits();
-        let sizes: [(&str, u64); 15] = [
+        let sizes: [(&str, u64); 17] = [
             ("parts", 40 * n),
             ("parts_b", 40 * n),
             ("pos0", 8 * n),
@@ -212,6 +213,8 @@ impl Buffers {
             ("blocks", 4 * (n_cells + 1).div_ceil(SCAN_BLOCK as u64)),
             ("result", 4 * RESULT_SLOTS as u64),
             ("shift", 8 * n),
+            ("balance", 8 * n),
+            ("balance_sorted", 8 * n),
         ];
         let most = limits.max_storage_buffer_binding_size;
         for (name, size) in sizes {
@@ -253,6 +256,7 @@ impl Buffers {
             pos0: all[2].clone(),
             cell_count: all[8].clone(),
             result: all[13].clone(),
+            balance: all[15].clone(),
             result_read: make("result_read", 4 * RESULT_SLOTS as u64, read),
             parts_read: make("parts_read", 40 * n, read),
             pos0_read: make("pos0_read", 8 * n, read),

@@ -121,6 +121,10 @@ const R_FLUID: u32 = 6u;
 @group(0) @binding(13) var<storage, read_write> blocks: array<u32>;
 @group(0) @binding(14) var<storage, read_write> result: array<atomic<u32>>;
 @group(0) @binding(15) var<storage, read_write> shift: array<vec2<f32>>;
+// The background balance of the step (open_boundary/background.rs), by slot before the sort.
+@group(0) @binding(16) var<storage, read_write> balance: array<vec2<f32>>;
+// The balance in the sorted order.
+@group(0) @binding(17) var<storage, read_write> balance_sorted: array<vec2<f32>>;
 
 fn kind_of(m: u32) -> u32 {
     return m & 3u;
@@ -378,8 +382,10 @@ fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     if k >= P.n {
         return;
     }
-    let q = parts[sortbuf[P.n + k]];
+    let src = sortbuf[P.n + k];
+    let q = parts[src];
     parts_b[k] = q;
+    balance_sorted[k] = balance[src];
     pos0[k] = q.pos;
     pflags[k] = q.flags & ~TENSILE;
     dev[k] = q.dev;
@@ -728,7 +734,7 @@ fn momentum(@builtin(global_invocation_id) gid: vec3<u32>) {
     } else {
         visc = P.visc_coef * P.rho0 / rho_a;
     }
-    let acc = -fp / rho_a + visc * fv + vec2<f32>(P.gx, P.gy);
+    let acc = -fp / rho_a + visc * fv + vec2<f32>(P.gx, P.gy) + balance_sorted[a];
     rates[a] = vec4<f32>(acc, rates[a].z, rates[a].w);
 }
 

@@ -20,8 +20,11 @@ const END: [&str; 5] = ["speed", "shift_compute", "shift_apply", "hold", "check"
 /// A solver's state on the GPU, and the pipelines that step it.
 pub struct GpuStepper {
     compute: Compute,
+    layout: wgpu::BindGroupLayout,
+    /// The buffers, for `capacity` particles, and their bind group.
     bufs: Buffers,
     bind: wgpu::BindGroup,
+    capacity: usize,
     pipelines: std::collections::HashMap<&'static str, wgpu::ComputePipeline>,
     params: Params,
     setup: ExternalSetup,
@@ -41,7 +44,6 @@ impl GpuStepper {
         let n = solver.parts.len();
         let params = Params::new(&setup, n);
         let device = &compute.device;
-        let bufs = Buffers::new(device, n as u64, params.n_cells as u64)?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("solver.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("solver.wgsl").into()),
@@ -53,22 +55,16 @@ impl GpuStepper {
             count: None,
         };
         let mut entries = vec![entry(0, wgpu::BufferBindingType::Uniform)];
-        for b in 1..=bufs.all.len() as u32 {
+        for b in 1..=super::device::STORAGE_BUFFERS {
             entries.push(entry(b, wgpu::BufferBindingType::Storage { read_only: false }));
         }
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("solver"),
             entries: &entries,
         });
-        let mut group = vec![wgpu::BindGroupEntry { binding: 0, resource: bufs.params.as_entire_binding() }];
-        for (i, b) in bufs.all.iter().enumerate() {
-            group.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
-        }
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("solver"),
-            layout: &bgl,
-            entries: &group,
-        });
+        // Room for a fifth more particles than now (open boundaries create them).
+        let capacity = n + n / 5 + 64;
+        let (bufs, bind) = buffers(device, &bgl, capacity, params.n_cells)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("solver"),
             bind_group_layouts: &[Some(&bgl)],
@@ -88,8 +84,10 @@ impl GpuStepper {
         }
         Ok(GpuStepper {
             compute,
+            layout: bgl,
             bufs,
             bind,
+            capacity,
             pipelines,
             params,
             setup,
@@ -115,9 +113,12 @@ impl GpuStepper {
         t_target: f64,
         steps: u64,
     ) -> Result<(), Instability> {
+        if solver.external_round_trip() {
+            return self.round_trip(solver, t_target, steps);
+        }
         let start = Instant::now();
         let (mut v_max, mut a_max) = solver.prepare_external();
-        self.upload(solver);
+        self.upload(solver, None);
         let mut bad = false;
         let first = solver.steps();
         while solver.time() < t_target && !bad && solver.steps() - first < steps {
@@ -138,17 +139,64 @@ impl GpuStepper {
         }
         let state = self.download(solver.model().rho0);
         let checked = solver.take_external_state(&state);
-        // Timed: each stage's device time; the rest of the wall time stays unbooked.
+        self.book_time(solver, start);
+        checked
+    }
+
+    /// [`Self::advance_within`] where the state goes back to the solver each advection step
+    /// (open boundaries: the solver creates, deletes and re-kinds particles between steps).
+    fn round_trip(&mut self, solver: &mut Solver, t_target: f64, steps: u64) -> Result<(), Instability> {
+        let start = Instant::now();
+        solver.prepare_external();
+        let first = solver.steps();
+        let mut result = Ok(());
+        while solver.time() < t_target && solver.steps() - first < steps {
+            let (s, balance) = solver.begin_external_step(t_target);
+            let balance: Vec<[f32; 2]> = balance.iter().map(|b| [b[0] as f32, b[1] as f32]).collect();
+            // The sound speed may have followed the jet, and the particle count changed.
+            let n = solver.parts.len();
+            self.params = Params::new(&solver.external_setup(), n);
+            if let Err(e) = self.ensure_capacity(n) {
+                panic!("--backend gpu: {e}");
+            }
+            self.upload(solver, Some(&balance));
+            let r = self.step(&s);
+            let mut state = self.download(solver.model().rho0);
+            state.into_origin_order();
+            let a_max = (f32::from_bits(r[layout::R_A2]) as f64).sqrt();
+            result = solver.end_external_step(&s, &state, r[layout::R_CONTACTS] as u64, a_max);
+            if result.is_err() {
+                break;
+            }
+        }
+        self.book_time(solver, start);
+        result
+    }
+
+    /// Books the advance's time: each stage's device time where timed (the rest of the wall
+    /// time stays unbooked), else all of it as integration.
+    fn book_time(&mut self, solver: &mut Solver, start: Instant) {
         let stages = match self.timing {
             Some(_) => std::mem::take(&mut self.stage_seconds),
             None => [0.0, 0.0, 0.0, 0.0, start.elapsed().as_secs_f64(), 0.0, 0.0],
         };
         solver.book_external_time(stages);
-        checked
     }
 
-    /// The solver's particles into the device's buffers, in the solver's order.
-    fn upload(&mut self, solver: &Solver) {
+    /// Buffers for at least `n` particles (a quarter more than asked where they grow).
+    fn ensure_capacity(&mut self, n: usize) -> Result<(), String> {
+        if n <= self.capacity {
+            return Ok(());
+        }
+        let capacity = n + n / 4;
+        (self.bufs, self.bind) = buffers(&self.compute.device, &self.layout, capacity, self.params.n_cells)?;
+        self.capacity = capacity;
+        Ok(())
+    }
+
+    /// The solver's particles into the device's buffers, in the solver's order, with the
+    /// background balance of each (zero without).
+    fn upload(&mut self, solver: &Solver, balance: Option<&[[f32; 2]]>) {
         let p = &solver.parts;
         let rho0 = solver.model().rho0;
         let parts: Vec<Particle> = (0..p.len())
@@ -163,7 +211,17 @@ impl GpuStepper {
                 id: p.id[i] as u32,
             })
             .collect();
-        self.compute.queue.write_buffer(&self.bufs.parts, 0, bytemuck::cast_slice(&parts));
+        let queue = &self.compute.queue;
+        queue.write_buffer(&self.bufs.parts, 0, bytemuck::cast_slice(&parts));
+        let zeros;
+        let balance = match balance {
+            Some(b) => b,
+            None => {
+                zeros = vec![[0.0f32; 2]; p.len()];
+                &zeros
+            }
+        };
+        queue.write_buffer(&self.bufs.balance, 0, bytemuck::cast_slice(balance));
     }
 
     /// One advection step as planned; returns the result slots.
@@ -263,11 +321,12 @@ impl GpuStepper {
         let (device, queue) = (&self.compute.device, &self.compute.queue);
         let mut enc =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("download") });
-        enc.copy_buffer_to_buffer(&self.bufs.parts, 0, &self.bufs.parts_read, 0, None);
-        enc.copy_buffer_to_buffer(&self.bufs.pos0, 0, &self.bufs.pos0_read, 0, None);
+        let n = self.params.n as usize;
+        enc.copy_buffer_to_buffer(&self.bufs.parts, 0, &self.bufs.parts_read, 0, 40 * n as u64);
+        enc.copy_buffer_to_buffer(&self.bufs.pos0, 0, &self.bufs.pos0_read, 0, 8 * n as u64);
         queue.submit([enc.finish()]);
-        let parts: Vec<Particle> = bytemuck::cast_slice(&read(device, &self.bufs.parts_read)).to_vec();
-        let pos0: Vec<[f32; 2]> = bytemuck::cast_slice(&read(device, &self.bufs.pos0_read)).to_vec();
+        let parts: Vec<Particle> = bytemuck::cast_slice(&read(device, &self.bufs.parts_read))[..n].to_vec();
+        let pos0: Vec<[f32; 2]> = bytemuck::cast_slice(&read(device, &self.bufs.pos0_read))[..n].to_vec();
         let mut s = ExternalState::default();
         for q in &parts {
             s.origin.push(q.origin);
@@ -282,6 +341,26 @@ impl GpuStepper {
         s.y0 = pos0.iter().map(|p| p[1] as f64).collect();
         s
     }
+}
+
+/// The buffers for `capacity` particles in `n_cells` cells, and their bind group.
+fn buffers(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    capacity: usize,
+    n_cells: u32,
+) -> Result<(Buffers, wgpu::BindGroup), String> {
+    let bufs = Buffers::new(device, capacity as u64, n_cells as u64)?;
+    let mut group = vec![wgpu::BindGroupEntry { binding: 0, resource: bufs.params.as_entire_binding() }];
+    for (i, b) in bufs.all.iter().enumerate() {
+        group.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
+    }
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("solver"),
+        layout,
+        entries: &group,
+    });
+    Ok((bufs, bind))
 }
 
 /// The contents of a mappable buffer once the queue's work before is done.

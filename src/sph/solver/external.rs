@@ -1,9 +1,16 @@
 //! Stepping by another backend (the GPU's, `crate::gpu`): the same dual-criteria scheme on the
-//! same state, this solver keeping the books. The backend takes the state here at the start of
-//! an advance, asks for each advection step's size ([`Solver::plan_external_step`]), runs the
-//! step on its own copy, books it ([`Solver::book_external_step`]) and writes the state back
-//! ([`ExternalState`]) at the advance's end, so that outputs, checks and saved states read
-//! this solver as after a step of its own.
+//! same state, this solver keeping the books, so that outputs, checks and saved states read
+//! it as after steps of its own. Two ways:
+//!
+//! - **Resident** (scenes without open boundaries): the backend takes the state at the start
+//!   of an advance, asks for each advection step's size ([`Solver::plan_external_step`]), runs
+//!   the step on its own copy, books it ([`Solver::book_external_step`]) and writes the state
+//!   back ([`Solver::take_external_state`]) at the advance's end.
+//! - **Round trip** (open boundaries, [`Solver::external_round_trip`]): each advection step
+//!   starts here ([`Solver::begin_external_step`]: the solver's own step start and the
+//!   background balance), its pass 1 and acoustic sub-steps run on the backend, and it ends
+//!   here ([`Solver::end_external_step`]: the open boundaries, which create and delete
+//!   particles, stay the solver's).
 
 use super::Solver;
 use crate::scene::{Integrator, Side};
@@ -53,9 +60,32 @@ pub struct ExternalState {
     pub y0: Vec<f64>,
 }
 
+impl ExternalState {
+    /// Puts the particles back into the order `origin` names (the solver's at the upload).
+    pub fn into_origin_order(&mut self) {
+        let mut inv = vec![0u32; self.origin.len()];
+        for (j, &o) in self.origin.iter().enumerate() {
+            inv[o as usize] = j as u32;
+        }
+        for f in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.u,
+            &mut self.v,
+            &mut self.rho,
+            &mut self.drho,
+            &mut self.x0,
+            &mut self.y0,
+        ] {
+            *f = inv.iter().map(|&j| f[j as usize]).collect();
+        }
+        self.origin = (0..inv.len() as u32).collect();
+    }
+}
+
 impl Solver {
     /// Why another backend cannot step this solver, in one line naming the scene field; None
-    /// where it can: dual-criteria stepping of a scene without open boundaries.
+    /// where it can: dual-criteria stepping.
     pub fn external_unsupported(&self) -> Option<String> {
         if self.integrator != Integrator::Dual {
             return Some(format!(
@@ -63,13 +93,6 @@ impl Solver {
                  add --set time.integrator=dual)",
                 self.name,
                 format!("{:?}", self.integrator).to_lowercase()
-            ));
-        }
-        if !self.zones.is_empty() || !self.open_sides.is_empty() || self.jet.is_some() {
-            return Some(format!(
-                "scene '{}': the GPU backend does not yet run open boundaries (jet, inflow, outflow, pressure \
-                 zones or open sides); use --backend cpu",
-                self.name
             ));
         }
         if self.parts.next_id > u32::MAX as u64 {
@@ -150,22 +173,69 @@ impl Solver {
     /// started from. Returns the stability check's verdict on it.
     pub fn take_external_state(&mut self, s: &ExternalState) -> Result<(), super::Instability> {
         self.parts.permute(&s.origin, &mut self.scratch);
-        let p = &mut self.parts;
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
-                (p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i], p.drho[i]) =
-                    (s.x[i], s.y[i], s.u[i], s.v[i], s.rho[i], s.drho[i]);
-            } else {
-                // Walls keep their positions; their state is the last sub-step's.
-                (p.u[i], p.v[i], p.rho[i]) = (s.u[i], s.v[i], s.rho[i]);
-            }
-            p.p[i] = crate::sph::model::pressure(p.rho[i], self.model.rho0, self.model.c0);
-        }
+        self.write_external(s);
         self.built_at.clear();
         self.built_at.extend(s.x0.iter().zip(&s.y0).map(|(&x, &y)| [x, y]));
         let checked = self.check(None);
         // The solver's own cells, for what reads them before its next sort.
         self.sort_by_cell();
         checked
+    }
+
+    /// The evolving fields of `s`, whose particles are this solver's in its order: the
+    /// fluid's state, the walls' last extrapolated one (buffers are the open boundaries').
+    fn write_external(&mut self, s: &ExternalState) {
+        let (rho0, c0) = (self.model.rho0, self.model.c0);
+        let p = &mut self.parts;
+        for i in 0..p.len() {
+            match p.kind[i] {
+                Kind::Fluid => {
+                    (p.x[i], p.y[i], p.u[i], p.v[i], p.rho[i], p.drho[i]) =
+                        (s.x[i], s.y[i], s.u[i], s.v[i], s.rho[i], s.drho[i]);
+                }
+                Kind::Wall => (p.u[i], p.v[i], p.rho[i]) = (s.u[i], s.v[i], s.rho[i]),
+                Kind::Inflow | Kind::Outflow => continue,
+            }
+            p.p[i] = crate::sph::model::pressure(p.rho[i], rho0, c0);
+        }
+    }
+
+    /// Whether a backend must hand the state back every advection step: where open
+    /// boundaries create, delete and re-kind particles between steps, which this solver does.
+    pub fn external_round_trip(&self) -> bool {
+        !self.keeps_lists()
+    }
+
+    /// An advection step's start where the state goes back and forth each step: the solver's
+    /// own step start (schedule, marks, sound speed, lanes, its sort, the step's size), and the
+    /// background balance [du/dt, dv/dt, 0] that the sub-steps add to the fluid's momentum
+    /// rates (zero where the scene has no pressure zones).
+    pub fn begin_external_step(&mut self, t_max: f64) -> (ExternalStep, &[[f64; 3]]) {
+        let (dt, v_max, a_max) = self.begin_step(t_max);
+        let substeps = self.acoustic_substeps(dt, v_max, a_max);
+        crate::sph::equations::volumes(&self.model, &self.parts, &mut self.vol);
+        self.rates.clear();
+        self.rates.resize(self.parts.len(), [0.0; 3]);
+        self.balance_background();
+        (ExternalStep { dt, substeps, skin: self.skin_used, v_max, a_max }, &self.rates)
+    }
+
+    /// Its end: the backend's state `s` in this solver's order, `contacts` fluid particles it
+    /// put back on a wall line and the last sub-step's largest |a|; then the solver's own step
+    /// end (the hold, the clock, the check, the open boundaries).
+    pub fn end_external_step(
+        &mut self,
+        step: &ExternalStep,
+        s: &ExternalState,
+        contacts: u64,
+        a_max_last: f64,
+    ) -> Result<(), super::Instability> {
+        self.write_external(s);
+        self.wall_contacts += contacts;
+        self.a_max_last = a_max_last;
+        let n_fluid = self.parts.kind.iter().filter(|&&k| k == Kind::Fluid).count();
+        self.work.rhs_evaluations += step.substeps as u64;
+        self.work.particle_updates += (step.substeps * n_fluid) as u64;
+        self.end_step(step.dt, step.v_max, step.a_max)
     }
 }

@@ -48,7 +48,7 @@ impl Solver {
     /// open boundary creates, deletes or re-kinds particles between steps. There positions
     /// are wrapped into a periodic box only at a rebuild (the lists' image shifts assume
     /// positions continuous since it), and snapshots wrap their copies.
-    fn keeps_lists(&self) -> bool {
+    pub(super) fn keeps_lists(&self) -> bool {
         self.zones.is_empty() && self.open_sides.is_empty()
     }
 
@@ -268,29 +268,9 @@ impl Solver {
     /// Advances by one adaptive step, never past `t_max`. On instability the state is left as
     /// it was found after the failing step and the reason returned.
     pub fn step(&mut self, t_max: f64) -> Result<(), Instability> {
-        // Schedule changes apply at their time: the step before one ends on it.
-        let t_max = match self.apply_schedule() {
-            Some(t) if t < t_max => t,
-            _ => t_max,
-        };
-        self.apply_marks();
-        let t1 = std::time::Instant::now();
-        self.follow_sound_speed();
-        self.finish_lane_ramps();
-        self.work.time_boundaries += t1.elapsed().as_secs_f64();
-        self.refresh_neighbours();
+        let (dt, v_max, a_max) = self.begin_step(t_max);
         let verlet = self.integrator == Integrator::Verlet;
         let dual = self.integrator == Integrator::Dual;
-        let (v_max, a_max) = if verlet || dual {
-            if !self.verlet_ready {
-                self.verlet_start();
-            }
-            (self.v_max(), self.a_max_last)
-        } else {
-            self.evaluate();
-            self.maxima()
-        };
-        let dt = self.plan_step(v_max, a_max, t_max);
         let t_int = std::time::Instant::now();
         let n = self.parts.len();
         if !verlet && !dual {
@@ -362,13 +342,46 @@ impl Solver {
             self.shift = shift;
             self.work.time_shifting += t1.elapsed().as_secs_f64();
         }
+        self.work.time_integrate += int_time;
+        self.end_step(dt, v_max, a_max)
+    }
+
+    /// A step's start: the schedule's changes and the marks due, the sound speed following the
+    /// jet, the lane ramps finished, the neighbours refreshed; returns the step's dt (never
+    /// past `t_max`, nor past a schedule change) and the largest |v| and |a| it starts from.
+    pub(super) fn begin_step(&mut self, t_max: f64) -> (f64, f64, f64) {
+        // Schedule changes apply at their time: the step before one ends on it.
+        let t_max = match self.apply_schedule() {
+            Some(t) if t < t_max => t,
+            _ => t_max,
+        };
+        self.apply_marks();
+        let t1 = std::time::Instant::now();
+        self.follow_sound_speed();
+        self.finish_lane_ramps();
+        self.work.time_boundaries += t1.elapsed().as_secs_f64();
+        self.refresh_neighbours();
+        let (v_max, a_max) = if matches!(self.integrator, Integrator::Verlet | Integrator::Dual) {
+            if !self.verlet_ready {
+                self.verlet_start();
+            }
+            (self.v_max(), self.a_max_last)
+        } else {
+            self.evaluate();
+            self.maxima()
+        };
+        (self.plan_step(v_max, a_max, t_max), v_max, a_max)
+    }
+
+    /// A step's end, once its integration (and shifting) moved the particles by dt: the walls'
+    /// hold, the clock, the stability check, then the open boundaries.
+    pub(super) fn end_step(&mut self, dt: f64, v_max: f64, a_max: f64) -> Result<(), Instability> {
         let t1 = std::time::Instant::now();
         if !self.keeps_lists() {
             self.wrap_positions();
         }
         self.wall_contacts += self.hold_off_walls();
         self.last_reach = self.reach(dt, v_max, a_max);
-        self.work.time_integrate += int_time;
         self.t += dt;
         self.dt = dt;
         self.step += 1;
