@@ -31,8 +31,8 @@ struct Cli {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", global = true)]
     threads: Option<usize>,
-    /// What steps the solver: cpu (the reference), gpu (wgpu compute; dual-criteria stepping
-    /// of scenes without open boundaries), or auto (the GPU where a hardware adapter exists).
+    /// What steps the solver: cpu (the reference), gpu (wgpu compute; scenes under
+    /// time.integrator = "dual"), or auto (the GPU where a hardware adapter exists).
     #[arg(long, value_name = "cpu|gpu|auto", default_value = "cpu", value_parser = parse_backend)]
     backend: jetsph::backend::Backend,
     /// List the built-in scenes and exit.
@@ -225,9 +225,6 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         return Err("--frame-every: must be positive".into());
     }
     arrow_style(&cli)?;
-    if !cli.no_window && cli.backend != jetsph::backend::Backend::Cpu {
-        return Err("--backend: the window steps its solver on the CPU; the GPU backend runs headless (add --no-window)".into());
-    }
     if !cli.no_window {
         return open_window(loaded, &cli);
     }
@@ -377,6 +374,7 @@ fn open_window(loaded: scene::Loaded, cli: &Cli) -> Result<ExitCode, String> {
         from_start: cli.from_start,
         arrows: arrow_style(cli)?,
         marks: cli.mark.clone(),
+        backend: cli.backend,
     };
     jetsph::gui::run(loaded, opts)?;
     Ok(ExitCode::SUCCESS)

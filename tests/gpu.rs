@@ -118,8 +118,9 @@ fn poiseuille_profile_matches_the_cpu() {
 
 /// The default scene in a narrow tank (0.2 m wide) to t = 0.2 s: its open boundaries stay the
 /// CPU solver's, each advection step's pass 1 and sub-steps go to the GPU. The momentum flux
-/// at 1-6 slot widths within 0.5 % of the CPU's (measured: 0.024 % at most), the same
-/// particles created and fluid count within 1 %, the mass books exact on both.
+/// at 1-6 slot widths within 0.5 % of the CPU's (measured: 0.024 % at most), the mass in
+/// through the nozzle within 0.5 %, the particles created and the fluid count within 1 %, the
+/// mass books exact on both.
 #[test]
 fn tank_bottom_jet_runs_as_on_the_cpu() {
     if !adapter() {
@@ -137,9 +138,11 @@ fn tank_bottom_jet_runs_as_on_the_cpu() {
         let s = run.solver();
         let books = (s.totals().mass - (mass0 + s.mass_in() - s.mass_out())) / mass0;
         assert!(books.abs() < 1e-12, "{b:?}: mass booked to {books:e}");
-        (rec.jet.unwrap(), rec.series, s.created())
+        (rec.jet.unwrap(), rec.series, s.created(), s.mass_jet())
     });
-    let [(jc, sc, cc), (jg, sg, cg)] = &runs;
+    let [(jc, sc, cc, mc), (jg, sg, cg, mg)] = &runs;
+    eprintln!("mass in through the nozzle: cpu {mc}, gpu {mg} kg/m");
+    assert!((mg / mc - 1.0).abs() < 0.005, "nozzle mass: cpu {mc}, gpu {mg}");
     for (c, g) in jc.iter().zip(jg).take(6) {
         let (a, b) = (c.momentum_flux, g.momentum_flux);
         eprintln!("J at {:.2} m: cpu {a:.6e}, gpu {b:.6e}", c.section.s);

@@ -134,6 +134,9 @@ pub struct Options {
     /// the machine gets the processor first and keeps its frame rate; the solver takes the rest.
     pub background: bool,
     pub field: Field,
+    /// What steps the solver (`--backend`); where it cannot be had the CPU does, and the
+    /// frame's message says why.
+    pub backend: crate::backend::Backend,
 }
 
 impl Default for Options {
@@ -145,6 +148,7 @@ impl Default for Options {
             threads: None,
             background: false,
             field: Field::default(),
+            backend: crate::backend::Backend::Cpu,
         }
     }
 }
@@ -283,6 +287,15 @@ struct Worker {
     save_at: Option<(f64, std::path::PathBuf)>,
 }
 
+/// Puts `run` on `backend`: the line that says which was chosen (none for the CPU asked for),
+/// or why the CPU steps it instead.
+fn use_backend(run: &mut Run, backend: crate::backend::Backend) -> Option<String> {
+    match run.use_backend(backend) {
+        Ok(line) => line,
+        Err(e) => Some(format!("{e}; the CPU steps it")),
+    }
+}
+
 impl Worker {
     fn new(
         scene: Scene,
@@ -292,7 +305,8 @@ impl Worker {
         commands: Receiver<Command>,
     ) -> Self {
         let now = Instant::now();
-        let run = Run::new(scene);
+        let mut run = Run::new(scene);
+        let message = use_backend(&mut run, opts.backend);
         Worker {
             mass_initial: run.solver().totals().mass,
             ahead: None,
@@ -301,7 +315,7 @@ impl Worker {
             pending: Vec::new(),
             applied: Vec::new(),
             marks: Vec::new(),
-            message: None,
+            message,
             status: if opts.paused { Status::Paused } else { Status::Running },
             opts,
             generation: 0,
@@ -552,14 +566,15 @@ impl Worker {
     }
 
     /// Goes on with `run` (a new scene, or a loaded state): no changes pending or recorded.
-    fn reset_to(&mut self, run: Run) {
+    fn reset_to(&mut self, mut run: Run) {
+        let said = use_backend(&mut run, self.opts.backend);
         self.run = run;
         self.ahead = None;
         self.save_at = None;
         self.pending.clear();
         self.applied.clear();
         self.marks.clear();
-        self.message = None;
+        self.message = said;
         self.generation += 1;
         if matches!(self.status, Status::Unstable(_)) {
             self.status = Status::Running;

@@ -43,6 +43,8 @@ pub struct Options {
     pub arrows: Option<crate::render::arrows::ArrowStyle>,
     /// Boxes [x0, x1, y0, y1] (m) whose fluid is marked once the scene opens.
     pub marks: Vec<[f64; 4]>,
+    /// What steps the solver.
+    pub backend: crate::backend::Backend,
 }
 
 /// Opens the window on `loaded` and runs until it is closed. Errors (no display, no graphics
@@ -54,8 +56,13 @@ pub fn run(loaded: Loaded, opts: Options) -> Result<(), String> {
     let threads = opts.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1))
     });
-    let app_opts =
-        AppOptions { field: opts.field, threads: Some(threads), background: true, ..AppOptions::default() };
+    let app_opts = AppOptions {
+        field: opts.field,
+        threads: Some(threads),
+        background: true,
+        backend: opts.backend,
+        ..AppOptions::default()
+    };
     let solver = SolverThread::spawn(loaded.scene.clone(), app_opts)
         .map_err(|e| format!("cannot start the solver thread: {e}"))?;
     let mut panel = Panel::new(&loaded, &opts);
