@@ -211,3 +211,32 @@ fn gpu_refusals_are_one_line_errors() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("allowed: cpu, gpu, auto"));
 }
+
+/// The window's solver thread switches backend on command between steps: the frame's message
+/// names the backend and the run goes on from where it was; a scene the GPU cannot run stays
+/// on the CPU, and the message says why.
+#[test]
+fn solver_thread_switches_backend() {
+    use jetsph::app::{Command, Options, SolverThread};
+    if !adapter() {
+        return;
+    }
+    let wait = std::time::Duration::from_secs(120);
+    let says = |f: &jetsph::app::Frame, what: &str| f.message.as_deref().is_some_and(|m| m.contains(what));
+    let app =
+        SolverThread::spawn(common::load("taylor-green", &["time.integrator=dual"]), Options::default())
+            .unwrap();
+    app.wait_for(wait, |f| f.stats.steps >= 2).expect("steps on the CPU");
+    app.send(Command::SetBackend(Backend::Gpu));
+    let on_gpu = app.wait_for(wait, |f| says(f, "backend: gpu on")).expect("a frame on the GPU");
+    let later = app.wait_for(wait, |f| f.stats.steps >= on_gpu.stats.steps + 3).expect("steps on the GPU");
+    assert!(later.stats.t > on_gpu.stats.t);
+    app.send(Command::SetBackend(Backend::Cpu));
+    let back = app.wait_for(wait, |f| says(f, "backend: cpu")).expect("back on the CPU");
+    app.wait_for(wait, |f| f.stats.steps >= back.stats.steps + 3).expect("steps on the CPU again");
+
+    let app = SolverThread::spawn(common::load("hydrostatic", &[]), Options::default()).unwrap();
+    app.send(Command::SetBackend(Backend::Gpu));
+    let f = app.wait_for(wait, |f| says(f, "the CPU steps it")).expect("a refusal");
+    assert!(says(&f, "time.integrator=dual"), "{:?}", f.message);
+}

@@ -37,6 +37,8 @@ pub enum Command {
     ShowField(Field),
     /// Pace to this many simulated seconds per wall second; None: as fast as possible.
     SetPace(Option<f64>),
+    /// Step on this backend from now on (the frame's message says which, or why not).
+    SetBackend(crate::backend::Backend),
     /// Set the jet's mean exit velocity (m/s), from the end of the next step on.
     SetJetVelocity(f64),
     /// Move the nozzle's slot centre along its side (m), from the end of the next step on.
@@ -418,6 +420,10 @@ impl Worker {
             Command::Reset => self.rebuild(self.run.scene().clone()),
             Command::LoadScene(s) => self.rebuild(*s),
             Command::ShowField(f) => self.opts.field = f,
+            Command::SetBackend(b) => {
+                self.opts.backend = b;
+                self.message = use_backend(&mut self.run, b).or_else(|| Some("backend: cpu".into()));
+            }
             Command::SetPace(p) => {
                 self.opts.pace = p.filter(|f| *f > 0.0);
                 self.restart_clocks();

@@ -4,6 +4,7 @@ use egui::{Color32, Key};
 
 use super::{Action, Panel};
 use crate::app::{Command, Frame, Status};
+use crate::backend::Backend;
 use crate::gui::plots::JetAxis;
 use crate::render::field::Field;
 use crate::scene::{self, Scene};
@@ -112,6 +113,16 @@ impl Panel {
             if r.changed() {
                 actions.push(Action::Send(Command::SetPace(Some(self.pace_factor))));
             }
+        }
+
+        let before = self.backend;
+        egui::ComboBox::from_label("solver on").selected_text(self.backend.to_string()).show_ui(ui, |ui| {
+            for b in [Backend::Cpu, Backend::Gpu, Backend::Auto] {
+                ui.selectable_value(&mut self.backend, b, b.to_string());
+            }
+        });
+        if self.backend != before {
+            actions.push(Action::Send(Command::SetBackend(self.backend)));
         }
 
         ui.separator();

@@ -60,6 +60,8 @@ pub(crate) struct Panel {
     timings: [f64; 4],
     pace: bool,
     pace_factor: f64,
+    /// What steps the solver, as chosen in the panel (or by `--backend`).
+    backend: crate::backend::Backend,
     readout: Option<PathBuf>,
     readout_at: Instant,
     /// The jet sliders' values (None: no nozzle), reset from each new generation's frames.
@@ -122,6 +124,7 @@ impl Panel {
             timings: [0.0; 4],
             pace: false,
             pace_factor: 1.0,
+            backend: opts.backend,
             readout: std::env::var_os("JETSPH_READOUT").map(PathBuf::from),
             readout_at: Instant::now(),
             velocity: None,
