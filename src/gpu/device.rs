@@ -9,7 +9,7 @@ pub struct Compute {
 }
 
 /// Storage buffers the solver's shaders bind at once.
-pub const STORAGE_BUFFERS: u32 = 17;
+pub const STORAGE_BUFFERS: u32 = 19;
 
 impl Compute {
     /// The best adapter and a device on it with its full limits; with `hardware`, refused

@@ -60,7 +60,7 @@ pub struct Params {
     pub closed: u32,
     pub n_blocks: u32,
     pub tensile_at_outflow: u32,
-    pub _pad: u32,
+    pub pair_cap: u32,
 }
 
 /// A wall line's coordinate in f32: +-1e30 where the side is no wall (f64's infinity).
@@ -144,9 +144,16 @@ impl Params {
             closed: closed(l) | closed(r) << 1 | closed(b) << 2 | closed(t) << 3,
             n_blocks: (n_cells + 1).div_ceil(SCAN_BLOCK),
             tensile_at_outflow: m.tensile_at_outflow as u32,
-            _pad: 0,
+            pair_cap: pair_capacity(h / setup.dx),
         }
     }
+}
+
+/// Pairs a particle's list holds: half as many again as a lattice has within 2h at h/dx
+/// (22 at 1.33, so 40), in eights. A particle with more (crowded) walks its cells instead.
+pub fn pair_capacity(h_over_dx: f64) -> u32 {
+    let lattice = std::f64::consts::PI * (2.0 * h_over_dx).powi(2);
+    ((1.5 * lattice / 8.0).ceil() as u32) * 8
 }
 
 /// solver.wgsl's `Particle`: 40 bytes.
@@ -175,7 +182,7 @@ pub const R_CONTACTS: usize = 5;
 pub const R_FLUID: usize = 6;
 pub const RESULT_SLOTS: usize = 8;
 
-/// The storage buffers, in binding order 1..=17, for `n` particles (the capacity).
+/// The storage buffers, in binding order 1..=19, for `n` particles (the capacity).
 pub struct Buffers {
     pub params: wgpu::Buffer,
     pub parts: wgpu::Buffer,
@@ -195,9 +202,9 @@ pub struct Buffers {
 impl Buffers {
     /// Buffers for `n` particles in `n_cells` cells; refused with the limit's name where one
     /// exceeds the device's.
-    pub fn new(device: &wgpu::Device, n: u64, n_cells: u64) -> Result<Buffers, String> {
+    pub fn new(device: &wgpu::Device, n: u64, n_cells: u64, pair_cap: u32) -> Result<Buffers, String> {
         let limits = device.limits();
-        let sizes: [(&str, u64); 17] = [
+        let sizes: [(&str, u64); 19] = [
             ("parts", 40 * n),
             ("parts_b", 40 * n),
             ("pos0", 8 * n),
@@ -215,6 +222,8 @@ impl Buffers {
             ("shift", 8 * n),
             ("balance", 8 * n),
             ("balance_sorted", 8 * n),
+            ("pairs", 16 * pair_cap as u64 * n),
+            ("pair_count", 4 * n),
         ];
         let most = limits.max_storage_buffer_binding_size;
         for (name, size) in sizes {

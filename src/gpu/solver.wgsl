@@ -67,7 +67,8 @@ struct Params {
     closed: u32,
     n_blocks: u32,
     tensile_at_outflow: u32,
-    _pad: u32,
+    // Pairs a particle's list holds; one with more walks the cells instead.
+    pair_cap: u32,
 }
 
 struct Particle {
@@ -125,6 +126,23 @@ const R_FLUID: u32 = 6u;
 @group(0) @binding(16) var<storage, read_write> balance: array<vec2<f32>>;
 // The balance in the sorted order.
 @group(0) @binding(17) var<storage, read_write> balance_sorted: array<vec2<f32>>;
+// The step's frozen pairs: particle a's are [a * pair_cap, a * pair_cap + min(count, cap)).
+@group(0) @binding(18) var<storage, read_write> pairs: array<Pair>;
+@group(0) @binding(19) var<storage, read_write> pair_count: array<u32>;
+
+// One pair (a, b) within 2h at the step's start: b with its flags in the top bits (P_FLUID,
+// P_VISCOUS, P_SWITCHED), r_ab, and k = F_ab for a fluid a, W_ab for a wall a.
+struct Pair {
+    b: u32,
+    rx: f32,
+    ry: f32,
+    k: f32,
+}
+
+const P_FLUID: u32 = 0x80000000u;
+const P_VISCOUS: u32 = 0x40000000u;
+const P_SWITCHED: u32 = 0x20000000u;
+const P_INDEX: u32 = 0x1fffffffu;
 
 fn kind_of(m: u32) -> u32 {
     return m & 3u;
@@ -628,43 +646,141 @@ fn drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     st[i] = vec4<f32>(pressure(q.dev) + P.pbg, q.vel, volume(q.mass, q.dev, q.flags));
 }
 
+// b's flags as a pair carries them.
+fn pair_flags(mb: u32) -> u32 {
+    var f = 0u;
+    if fluid_like(mb) {
+        f |= P_FLUID | P_VISCOUS;
+    }
+    if (mb & NO_SLIP) != 0u {
+        f |= P_VISCOUS;
+    }
+    if kind_of(mb) != OUTFLOW || P.tensile_at_outflow != 0u {
+        f |= P_SWITCHED;
+    }
+    return f;
+}
+
+// The frozen pairs of the step (pairs.rs `build`): a fluid particle's neighbours within 2h,
+// a wall's fluid-like ones, none for buffers; counted past the capacity.
+@compute @workgroup_size(64)
+fn pairs_build(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let a = gid.x;
+    if a >= P.n {
+        return;
+    }
+    let ka = kind_of(pflags[a]);
+    var count = 0u;
+    if ka == FLUID || ka == WALL {
+        let xa = pos0[a];
+        let c = cell_of(xa);
+        let bl = cells_near(c, xa, 2.0 * P.h);
+        let base = a * P.pair_cap;
+        for (var oy = bl.z; oy <= bl.w; oy++) {
+            for (var ox = bl.x; ox <= bl.y; ox++) {
+                let rg = cell_range(c, ox, oy);
+                for (var b = rg.x; b < rg.y; b++) {
+                    let mb = pflags[b];
+                    if b == a || (ka == WALL && !fluid_like(mb)) {
+                        continue;
+                    }
+                    let r = delta(xa, pos0[b]);
+                    let r2 = dot(r, r);
+                    if r2 >= 4.0 * P.h * P.h {
+                        continue;
+                    }
+                    if count < P.pair_cap {
+                        let wf = kernel_wf(sqrt(r2));
+                        var k = wf.y;
+                        if ka == WALL {
+                            k = wf.x;
+                        }
+                        pairs[base + count] = Pair(b | pair_flags(mb), r.x, r.y, k);
+                    }
+                    count += 1u;
+                }
+            }
+        }
+    }
+    pair_count[a] = count;
+}
+
+// A wall's pressure sums over one fluid-like neighbour f at r_wf with weight w.
+fn wall_pair(f: u32, r: vec2<f32>, w: f32, acc: ptr<function, vec2<f32>>) {
+    (*acc).x += (st[f].x - P.pbg + (P.rho0 + dev[f]) * (P.gx * r.x + P.gy * r.y)) * w;
+    (*acc).y += w;
+}
+
 @compute @workgroup_size(64)
 fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = gid.x;
     if w >= P.n || kind_of(pflags[w]) != WALL {
         return;
     }
-    let xw = pos0[w];
-    let c = cell_of(xw);
-    let bl = cells_near(c, xw, 2.0 * P.h);
-    var sw = 0.0;
-    var sp = 0.0;
-    for (var oy = bl.z; oy <= bl.w; oy++) {
-        for (var ox = bl.x; ox <= bl.y; ox++) {
-            let rg = cell_range(c, ox, oy);
-            for (var f = rg.x; f < rg.y; f++) {
-                if f == w || !fluid_like(pflags[f]) {
-                    continue;
+    var acc = vec2<f32>(0.0);
+    let count = pair_count[w];
+    if count <= P.pair_cap {
+        let base = w * P.pair_cap;
+        for (var i = 0u; i < count; i++) {
+            let q = pairs[base + i];
+            wall_pair(q.b & P_INDEX, vec2<f32>(q.rx, q.ry), q.k, &acc);
+        }
+    } else {
+        let xw = pos0[w];
+        let c = cell_of(xw);
+        let bl = cells_near(c, xw, 2.0 * P.h);
+        for (var oy = bl.z; oy <= bl.w; oy++) {
+            for (var ox = bl.x; ox <= bl.y; ox++) {
+                let rg = cell_range(c, ox, oy);
+                for (var f = rg.x; f < rg.y; f++) {
+                    if f == w || !fluid_like(pflags[f]) {
+                        continue;
+                    }
+                    let r = delta(xw, pos0[f]);
+                    let r2 = dot(r, r);
+                    if r2 >= 4.0 * P.h * P.h {
+                        continue;
+                    }
+                    wall_pair(f, r, kernel_wf(sqrt(r2)).x, &acc);
                 }
-                let r = delta(xw, pos0[f]);
-                let r2 = dot(r, r);
-                if r2 >= 4.0 * P.h * P.h {
-                    continue;
-                }
-                let wk = kernel_wf(sqrt(r2)).x;
-                sp += (st[f].x - P.pbg + (P.rho0 + dev[f]) * (P.gx * r.x + P.gy * r.y)) * wk;
-                sw += wk;
             }
         }
     }
     var p = 0.0;
-    if sw > 0.0 {
-        p = max(sp / sw, -P.pbg);
+    if acc.y > 0.0 {
+        p = max(acc.x / acc.y, -P.pbg);
     }
     let d = p / (P.c0 * P.c0);
     parts[w].dev = d;
     dev[w] = d;
     st[w].x = p + P.pbg;
+}
+
+// The momentum sums of fluid a (state sa, density rho_a, tensile switch on or not) over one
+// neighbour b with flags fl at r_ab with F_ab = f.
+fn momentum_pair(sa: vec4<f32>, rho_a: f32, tensile: bool, b: u32, fl: u32, r: vec2<f32>, f: f32, fp: ptr<function, vec2<f32>>, fv: ptr<function, vec2<f32>>) {
+    let sb = st[b];
+    let fvol = f * sb.w;
+    var pab: f32;
+    if (fl & P_FLUID) != 0u {
+        if tensile && (fl & P_SWITCHED) != 0u && sa.x < 0.0 {
+            pab = sb.x - sa.x;
+        } else {
+            pab = sa.x + sb.x;
+        }
+    } else {
+        let nb = normal(pos0[b]);
+        pab = max(max(sa.x, 0.0) + sb.x, P.rho0 * P.c0 * (-(sa.y * nb.x + sa.z * nb.y)));
+    }
+    *fp += pab * fvol * r;
+    if (fl & P_VISCOUS) != 0u {
+        if P.visc_kind == 1u {
+            *fv += (rho_a + P.rho0 + dev[b]) * fvol * (sa.yz - sb.yz);
+        } else {
+            let k = f / (dot(r, r) + P.eta2);
+            *fv += -dot(sb.yz - sa.yz, r) * k * sb.w * r;
+        }
+    }
 }
 
 @compute @workgroup_size(64)
@@ -678,52 +794,35 @@ fn momentum(@builtin(global_invocation_id) gid: vec3<u32>) {
         rates[a] = vec4<f32>(0.0, 0.0, rates[a].z, rates[a].w);
         return;
     }
-    let xa = pos0[a];
     let sa = st[a];
     let rho_a = P.rho0 + dev[a];
     let tensile = (ma & TENSILE) != 0u;
-    let c = cell_of(xa);
-    let bl = cells_near(c, xa, 2.0 * P.h);
     var fp = vec2<f32>(0.0);
     var fv = vec2<f32>(0.0);
-    for (var oy = bl.z; oy <= bl.w; oy++) {
-        for (var ox = bl.x; ox <= bl.y; ox++) {
-            let rg = cell_range(c, ox, oy);
-            for (var b = rg.x; b < rg.y; b++) {
-                if b == a {
-                    continue;
-                }
-                let xb = pos0[b];
-                let r = delta(xa, xb);
-                let r2 = dot(r, r);
-                if r2 >= 4.0 * P.h * P.h {
-                    continue;
-                }
-                let f = kernel_wf(sqrt(r2)).y;
-                let sb = st[b];
-                let mb = pflags[b];
-                let fvol = f * sb.w;
-                var pab: f32;
-                if fluid_like(mb) {
-                    let switched = tensile && (kind_of(mb) != OUTFLOW || P.tensile_at_outflow != 0u);
-                    if switched && sa.x < 0.0 {
-                        pab = sb.x - sa.x;
-                    } else {
-                        pab = sa.x + sb.x;
+    let count = pair_count[a];
+    if count <= P.pair_cap {
+        let base = a * P.pair_cap;
+        for (var i = 0u; i < count; i++) {
+            let q = pairs[base + i];
+            momentum_pair(sa, rho_a, tensile, q.b & P_INDEX, q.b, vec2<f32>(q.rx, q.ry), q.k, &fp, &fv);
+        }
+    } else {
+        let xa = pos0[a];
+        let c = cell_of(xa);
+        let bl = cells_near(c, xa, 2.0 * P.h);
+        for (var oy = bl.z; oy <= bl.w; oy++) {
+            for (var ox = bl.x; ox <= bl.y; ox++) {
+                let rg = cell_range(c, ox, oy);
+                for (var b = rg.x; b < rg.y; b++) {
+                    if b == a {
+                        continue;
                     }
-                } else {
-                    let nb = normal(xb);
-                    pab = max(max(sa.x, 0.0) + sb.x, P.rho0 * P.c0 * (-(sa.y * nb.x + sa.z * nb.y)));
-                }
-                fp += pab * fvol * r;
-                let viscous = fluid_like(mb) || (mb & NO_SLIP) != 0u;
-                if viscous {
-                    if P.visc_kind == 1u {
-                        fv += (rho_a + P.rho0 + dev[b]) * fvol * (sa.yz - sb.yz);
-                    } else {
-                        let k = f / (r2 + P.eta2);
-                        fv += -dot(sb.yz - sa.yz, r) * k * sb.w * r;
+                    let r = delta(xa, pos0[b]);
+                    let r2 = dot(r, r);
+                    if r2 >= 4.0 * P.h * P.h {
+                        continue;
                     }
+                    momentum_pair(sa, rho_a, tensile, b, pair_flags(pflags[b]), r, kernel_wf(sqrt(r2)).y, &fp, &fv);
                 }
             }
         }
@@ -750,51 +849,64 @@ fn kick(@builtin(global_invocation_id) gid: vec3<u32>) {
     st[a] = vec4<f32>(st[a].x, vel, st[a].w);
 }
 
+// The continuity sums of fluid a (state sa, departure da, gradient ga) over one neighbour b
+// with flags fl at r_ab with F_ab = f: [div, diff].
+fn continuity_pair(sa: vec4<f32>, da: f32, ga: vec2<f32>, b: u32, fl: u32, r: vec2<f32>, f: f32, acc: ptr<function, vec2<f32>>) {
+    let sb = st[b];
+    if (fl & P_FLUID) != 0u {
+        (*acc).x += dot(sb.yz - sa.yz, r) * f * sb.w;
+        if P.diff_kind != 0u {
+            var cab = 0.0;
+            if P.diff_kind == 2u {
+                cab = dot(ga + aux[b].xy, r) * f;
+            }
+            (*acc).y -= (2.0 * (dev[b] - da) * f + cab) * sb.w;
+        }
+    } else {
+        (*acc).x -= dot(sa.yz, r) * f * sb.w;
+    }
+}
+
 @compute @workgroup_size(64)
 fn continuity(@builtin(global_invocation_id) gid: vec3<u32>) {
     let a = gid.x;
     if a >= P.n || kind_of(pflags[a]) != FLUID {
         return;
     }
-    let xa = pos0[a];
     let sa = st[a];
     let da = dev[a];
     let ga = aux[a].xy;
-    let c = cell_of(xa);
-    let bl = cells_near(c, xa, 2.0 * P.h);
-    var div = 0.0;
-    var diff = 0.0;
-    for (var oy = bl.z; oy <= bl.w; oy++) {
-        for (var ox = bl.x; ox <= bl.y; ox++) {
-            let rg = cell_range(c, ox, oy);
-            for (var b = rg.x; b < rg.y; b++) {
-                if b == a {
-                    continue;
-                }
-                let r = delta(xa, pos0[b]);
-                let r2 = dot(r, r);
-                if r2 >= 4.0 * P.h * P.h {
-                    continue;
-                }
-                let f = kernel_wf(sqrt(r2)).y;
-                let sb = st[b];
-                if fluid_like(pflags[b]) {
-                    div += dot(sb.yz - sa.yz, r) * f * sb.w;
-                    if P.diff_kind != 0u {
-                        var cab = 0.0;
-                        if P.diff_kind == 2u {
-                            cab = dot(ga + aux[b].xy, r) * f;
-                        }
-                        diff -= (2.0 * (dev[b] - da) * f + cab) * sb.w;
+    var acc = vec2<f32>(0.0);
+    let count = pair_count[a];
+    if count <= P.pair_cap {
+        let base = a * P.pair_cap;
+        for (var i = 0u; i < count; i++) {
+            let q = pairs[base + i];
+            continuity_pair(sa, da, ga, q.b & P_INDEX, q.b, vec2<f32>(q.rx, q.ry), q.k, &acc);
+        }
+    } else {
+        let xa = pos0[a];
+        let c = cell_of(xa);
+        let bl = cells_near(c, xa, 2.0 * P.h);
+        for (var oy = bl.z; oy <= bl.w; oy++) {
+            for (var ox = bl.x; ox <= bl.y; ox++) {
+                let rg = cell_range(c, ox, oy);
+                for (var b = rg.x; b < rg.y; b++) {
+                    if b == a {
+                        continue;
                     }
-                } else {
-                    div -= dot(sa.yz, r) * f * sb.w;
+                    let r = delta(xa, pos0[b]);
+                    let r2 = dot(r, r);
+                    if r2 >= 4.0 * P.h * P.h {
+                        continue;
+                    }
+                    continuity_pair(sa, da, ga, b, pair_flags(pflags[b]), r, kernel_wf(sqrt(r2)).y, &acc);
                 }
             }
         }
     }
     let rho_a = P.rho0 + da;
-    rates[a].z = -rho_a * div + P.diff_coef * diff + rho_a * rates[a].w;
+    rates[a].z = -rho_a * acc.x + P.diff_coef * acc.y + rho_a * rates[a].w;
 }
 
 // Puts a fluid particle a step carried past a wall line back on it (step.rs `hold_off`).

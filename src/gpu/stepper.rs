@@ -13,7 +13,7 @@ use crate::sph::{Instability, Solver};
 
 /// The stages of solver.wgsl, in the order an advection step runs them.
 const SORT: [&str; 8] = ["key", "scan_local", "scan_top", "scan_add", "scatter", "rank", "gather", ""];
-const START: [&str; 3] = ["pass1", "walls_apply", "finish"];
+const START: [&str; 4] = ["pairs_build", "pass1", "walls_apply", "finish"];
 const SUBSTEP: [&str; 6] = ["drift", "wall_pressure", "momentum", "kick", "continuity", "density"];
 const END: [&str; 5] = ["speed", "shift_compute", "shift_apply", "hold", "check"];
 
@@ -64,7 +64,7 @@ impl GpuStepper {
         });
         // Room for a fifth more particles than now (open boundaries create them).
         let capacity = n + n / 5 + 64;
-        let (bufs, bind) = buffers(device, &bgl, capacity, params.n_cells)?;
+        let (bufs, bind) = buffers(device, &bgl, capacity, params.n_cells, params.pair_cap)?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("solver"),
             bind_group_layouts: &[Some(&bgl)],
@@ -189,7 +189,8 @@ impl GpuStepper {
             return Ok(());
         }
         let capacity = n + n / 4;
-        (self.bufs, self.bind) = buffers(&self.compute.device, &self.layout, capacity, self.params.n_cells)?;
+        (self.bufs, self.bind) =
+            buffers(&self.compute.device, &self.layout, capacity, self.params.n_cells, self.params.pair_cap)?;
         self.capacity = capacity;
         Ok(())
     }
@@ -349,8 +350,9 @@ fn buffers(
     layout: &wgpu::BindGroupLayout,
     capacity: usize,
     n_cells: u32,
+    pair_cap: u32,
 ) -> Result<(Buffers, wgpu::BindGroup), String> {
-    let bufs = Buffers::new(device, capacity as u64, n_cells as u64)?;
+    let bufs = Buffers::new(device, capacity as u64, n_cells as u64, pair_cap)?;
     let mut group = vec![wgpu::BindGroupEntry { binding: 0, resource: bufs.params.as_entire_binding() }];
     for (i, b) in bufs.all.iter().enumerate() {
         group.push(wgpu::BindGroupEntry { binding: i as u32 + 1, resource: b.as_entire_binding() });
