@@ -35,13 +35,17 @@ impl std::fmt::Display for Backend {
     }
 }
 
+/// Advection steps the GPU takes between two hand-backs of its state to the solver.
+pub const GPU_STEPS: u64 = 16;
+
 /// What steps a run's solver.
 #[derive(Default)]
 pub enum Stepper {
     #[default]
     Cpu,
+    /// The GPU, with the advection steps it takes between two hand-backs of its state.
     #[cfg(feature = "gpu")]
-    Gpu(Box<crate::gpu::GpuStepper>),
+    Gpu(Box<crate::gpu::GpuStepper>, u64),
 }
 
 impl Stepper {
@@ -56,7 +60,7 @@ impl Stepper {
                     .and_then(|c| crate::gpu::GpuStepper::new(solver, c))
                     .map_err(|e| format!("--backend gpu: {e}"))?;
                 let line = format!("backend: gpu on {}", g.describe());
-                Ok((Stepper::Gpu(Box::new(g)), Some(line)))
+                Ok((Stepper::Gpu(Box::new(g), GPU_STEPS), Some(line)))
             }
             #[cfg(feature = "gpu")]
             Backend::Auto => {
@@ -65,7 +69,7 @@ impl Stepper {
                 Ok(match chosen {
                     Ok(g) => {
                         let line = format!("backend: gpu on {} (auto)", g.describe());
-                        (Stepper::Gpu(Box::new(g)), Some(line))
+                        (Stepper::Gpu(Box::new(g), GPU_STEPS), Some(line))
                     }
                     Err(why) => (Stepper::Cpu, Some(format!("backend: cpu (auto: {why})"))),
                 })
@@ -82,23 +86,34 @@ impl Stepper {
         }
     }
 
+    /// Has the GPU hand its state back after every advection step (a run observed between
+    /// output times: offscreen frames, a sweep's samples), as the CPU's steps come.
+    pub fn hand_back_each_step(&mut self) {
+        #[cfg(feature = "gpu")]
+        if let Stepper::Gpu(_, steps) = self {
+            *steps = 1;
+        }
+    }
+
     /// Splits the GPU's time by stage from now on (timestamp queries, one pass a dispatch:
     /// `jetsph bench`): whether it can; the CPU splits its time always.
     pub fn time_stages(&mut self) -> bool {
         match self {
             Stepper::Cpu => true,
             #[cfg(feature = "gpu")]
-            Stepper::Gpu(g) => g.time_stages(),
+            Stepper::Gpu(g, _) => g.time_stages(),
         }
     }
 
-    /// Advances `solver` towards `t_max`: the CPU one step, the GPU all the way (its state is
-    /// written back only at the end).
+    /// Advances `solver` towards `t_max`: the CPU one step, the GPU up to [`GPU_STEPS`]
+    /// advection steps (one where [`Self::hand_back_each_step`]), its state written back at
+    /// the end (so progress and Ctrl+C follow within that many steps; the split, by count,
+    /// keeps runs repeatable).
     pub fn step(&mut self, solver: &mut Solver, t_max: f64) -> Result<(), Instability> {
         match self {
             Stepper::Cpu => solver.step(t_max),
             #[cfg(feature = "gpu")]
-            Stepper::Gpu(g) => g.advance(solver, t_max),
+            Stepper::Gpu(g, steps) => g.advance(solver, t_max, *steps),
         }
     }
 }

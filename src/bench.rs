@@ -211,7 +211,7 @@ pub fn measure(
     let mut steps_of = |solver: &mut Solver, k: u64| -> Result<()> {
         match &mut stepper {
             #[cfg(feature = "gpu")]
-            Stepper::Gpu(g) => g.advance_within(solver, f64::INFINITY, k),
+            Stepper::Gpu(g, _) => g.advance(solver, f64::INFINITY, k),
             _ => (0..k).try_for_each(|_| solver.step(f64::INFINITY)),
         }
         .map_err(|e| anyhow::anyhow!("{e}"))

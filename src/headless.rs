@@ -120,6 +120,9 @@ fn run_from(
     {
         eprintln!("{line}");
     }
+    if observe_every.is_finite() {
+        run.hand_back_each_step();
+    }
     for &[x0, x1, y0, y1] in &opts.marks {
         run.solver_mut().mark_fluid_in([x0, x1], [y0, y1]);
     }

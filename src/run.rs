@@ -64,6 +64,12 @@ impl Run {
         Ok(line)
     }
 
+    /// Has the backend hand its state back after every step (see
+    /// [`Stepper::hand_back_each_step`]).
+    pub fn hand_back_each_step(&mut self) {
+        self.stepper.hand_back_each_step();
+    }
+
     /// Splits the backend's time by stage from now on (see [`Stepper::time_stages`]).
     pub fn time_stages(&mut self) -> bool {
         self.stepper.time_stages()

@@ -101,18 +101,9 @@ impl GpuStepper {
         self.compute.describe()
     }
 
-    /// Steps `solver` to `t_target` (or until unstable) on the GPU, then writes its state back.
-    pub fn advance(&mut self, solver: &mut Solver, t_target: f64) -> Result<(), Instability> {
-        self.advance_within(solver, t_target, u64::MAX)
-    }
-
-    /// [`Self::advance`] for at most `steps` advection steps.
-    pub fn advance_within(
-        &mut self,
-        solver: &mut Solver,
-        t_target: f64,
-        steps: u64,
-    ) -> Result<(), Instability> {
+    /// Steps `solver` towards `t_target` on the GPU for at most `steps` advection steps (or
+    /// until unstable), then writes its state back.
+    pub fn advance(&mut self, solver: &mut Solver, t_target: f64, steps: u64) -> Result<(), Instability> {
         if solver.external_round_trip() {
             return self.round_trip(solver, t_target, steps);
         }
@@ -143,7 +134,7 @@ impl GpuStepper {
         checked
     }
 
-    /// [`Self::advance_within`] where the state goes back to the solver each advection step
+    /// [`Self::advance`] where the state goes back to the solver each advection step
     /// (open boundaries: the solver creates, deletes and re-kinds particles between steps).
     fn round_trip(&mut self, solver: &mut Solver, t_target: f64, steps: u64) -> Result<(), Instability> {
         let start = Instant::now();
