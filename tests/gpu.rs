@@ -240,3 +240,26 @@ fn solver_thread_switches_backend() {
     let f = app.wait_for(wait, |f| says(f, "the CPU steps it")).expect("a refusal");
     assert!(says(&f, "time.integrator=dual"), "{:?}", f.message);
 }
+
+/// Offscreen frames of a run on the GPU come as on the CPU: one after the first step at or
+/// past each multiple of --frame-every (the GPU hands its state back every step there).
+#[test]
+fn gpu_frames_come_as_on_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let count = |backend: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let frames = dir.path().join("frames");
+        let f = frames.to_str().unwrap();
+        let args = ["taylor-green", "--no-window", "--backend", backend, "--set", "time.integrator=dual"];
+        let out = common::jetsph(
+            &[&args[..], &["--t-end", "0.1", "--frames", f, "--frame-every", "0.02", "-q"]].concat(),
+        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        std::fs::read_dir(&frames).unwrap().count()
+    };
+    let (cpu, gpu) = (count("cpu"), count("gpu"));
+    assert!(cpu >= 5, "{cpu} frames");
+    assert_eq!(gpu, cpu);
+}
