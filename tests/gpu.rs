@@ -263,3 +263,42 @@ fn gpu_frames_come_as_on_the_cpu() {
     assert!(cpu >= 5, "{cpu} frames");
     assert_eq!(gpu, cpu);
 }
+
+/// A lattice large enough that the cell counts' scan has more than 256 blocks (its top level
+/// then runs several blocks a thread) and that lavapipe's 128 MB binding holds shorter pair
+/// lists than asked (the rest walk their cells): 325,000 particles of the Taylor-Green
+/// vortex to t = 0.2 ms (two advection steps), the velocities the same to f32 rounding.
+#[test]
+fn a_large_lattice_sorts_and_steps_as_on_the_cpu() {
+    if !adapter() {
+        return;
+    }
+    let set = [
+        "resolution.dx=0.0019230769230769232",
+        "physics.shifting=false",
+        "time.integrator=dual",
+        "time.t_end=2e-4",
+    ];
+    let sc = common::load("taylor-green", &set);
+    let [cpu, gpu] = [Backend::Cpu, Backend::Gpu].map(|b| {
+        let mut run = jetsph::run::Run::new(sc.clone());
+        run.use_backend(b).unwrap();
+        let n = run.solver().parts.len();
+        assert!(n >= 270_000, "{n} particles");
+        while !run.finished() {
+            run.step(f64::INFINITY).unwrap();
+        }
+        run.solver().snapshot()
+    });
+    assert_eq!(cpu.t, gpu.t);
+    assert!(cpu.step >= 2, "{} steps", cpu.step);
+    let by_id = |s: &jetsph::sph::Snapshot| {
+        let mut v: Vec<(u64, f64, f64)> = (0..s.len()).map(|i| (s.id[i], s.u[i], s.v[i])).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let (c, g) = (by_id(&cpu), by_id(&gpu));
+    let worst = c.iter().zip(&g).map(|(a, b)| (a.1 - b.1).hypot(a.2 - b.2)).fold(0.0, f64::max);
+    eprintln!("largest velocity difference after two steps: {worst:e} m/s (U = 1 m/s)");
+    assert!(worst < 1e-4, "{worst}");
+}

@@ -197,6 +197,8 @@ pub struct Buffers {
     pub pos0_read: wgpu::Buffer,
     /// Every binding, for the bind group.
     pub all: Vec<wgpu::Buffer>,
+    /// Pairs a particle's list holds here (at most the asked-for capacity).
+    pub pair_cap: u32,
 }
 
 impl Buffers {
@@ -204,6 +206,11 @@ impl Buffers {
     /// exceeds the device's.
     pub fn new(device: &wgpu::Device, n: u64, n_cells: u64, pair_cap: u32) -> Result<Buffers, String> {
         let limits = device.limits();
+        let most = limits.max_storage_buffer_binding_size;
+        // Shorter lists where the device's largest binding cannot hold them (none below 8:
+        // every particle then walks its cells).
+        let fit = (most / (16 * n.max(1))) as u32 / 8 * 8;
+        let pair_cap = pair_cap.min(if fit < 8 { 0 } else { fit });
         let sizes: [(&str, u64); 19] = [
             ("parts", 40 * n),
             ("parts_b", 40 * n),
@@ -225,7 +232,6 @@ impl Buffers {
             ("pairs", 16 * pair_cap as u64 * n),
             ("pair_count", 4 * n),
         ];
-        let most = limits.max_storage_buffer_binding_size;
         for (name, size) in sizes {
             if size > most {
                 return Err(format!(
@@ -270,6 +276,7 @@ impl Buffers {
             parts_read: make("parts_read", 40 * n, read),
             pos0_read: make("pos0_read", 8 * n, read),
             all,
+            pair_cap,
         })
     }
 }

@@ -219,6 +219,7 @@ impl GpuStepper {
     /// One advection step as planned; returns the result slots.
     fn step(&mut self, s: &ExternalStep) -> [u32; RESULT_SLOTS] {
         let n = self.params.n;
+        self.params.pair_cap = self.bufs.pair_cap;
         self.params.dt = (s.dt / s.substeps as f64) as f32;
         self.params.dt_adv = s.dt as f32;
         self.params.half_skin = (0.5 * s.skin) as f32;
