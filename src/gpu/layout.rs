@@ -280,3 +280,25 @@ impl Buffers {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scene whose particles' record outgrows the device's largest binding is refused
+    /// before anything is allocated, naming the buffer and the limit.
+    #[test]
+    fn a_scene_too_large_for_the_device_is_refused_naming_the_limit() {
+        let required = std::env::var("JETSPH_REQUIRE_ADAPTER").as_deref() == Ok("1")
+            || std::env::var("CI").as_deref() == Ok("true");
+        let compute = match super::super::Compute::open(false) {
+            Ok(c) => c,
+            Err(e) if required => panic!("an adapter is required here and {e}"),
+            Err(e) => return eprintln!("skipped: {e}"),
+        };
+        let most = compute.device.limits().max_storage_buffer_binding_size;
+        let n = most / 40 + 1;
+        let Err(e) = Buffers::new(&compute.device, n, 1000, 40) else { panic!("{n} particles accepted") };
+        assert!(e.contains("(parts)") && e.contains("max_storage_buffer_binding_size"), "{e}");
+    }
+}
