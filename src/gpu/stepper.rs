@@ -1,7 +1,9 @@
 //! The GPU backend's host side: uploads a solver's state, runs its advection steps on the
 //! device (solver.wgsl's stages, one dispatch each, a step in one submission) and writes the
-//! state back at the advance's end. The solver plans each step (its own rule for dt and the
-//! sub-steps) from the largest |v| and |a| that the step before read back: 32 bytes a step.
+//! state back, at the advance's end (resident) or after every step where the solver's open
+//! boundaries act between steps (round trip; see src/sph/solver/external.rs). The solver
+//! plans each step (its own rule for dt and the sub-steps) from the largest |v| and |a| that
+//! the step before read back: 32 bytes a step.
 
 use std::time::Instant;
 
@@ -148,7 +150,13 @@ impl GpuStepper {
             let n = solver.parts.len();
             self.params = Params::new(&solver.external_setup(), n);
             if let Err(e) = self.ensure_capacity(n) {
-                panic!("--backend gpu: {e}");
+                // The open boundaries grew the scene past what the device holds.
+                result = Err(Instability {
+                    t: solver.time(),
+                    step: solver.steps(),
+                    what: format!("--backend gpu: {e}"),
+                });
+                break;
             }
             self.upload(solver, Some(&balance));
             let r = self.step(&s);
