@@ -302,3 +302,25 @@ fn a_large_lattice_sorts_and_steps_as_on_the_cpu() {
     eprintln!("largest velocity difference after two steps: {worst:e} m/s (U = 1 m/s)");
     assert!(worst < 1e-4, "{worst}");
 }
+
+/// An unstable run on the GPU is stopped as on the CPU: the check on the state the device
+/// hands back names the time, the step and the particle, and the exit code is 1 (the dam
+/// break at three times the acoustic CFL number: a particle 13 % over rho0 within 0.1 s).
+#[test]
+fn an_unstable_gpu_run_stops_with_when_and_where() {
+    if !adapter() {
+        return;
+    }
+    let set = ["time.integrator=dual", "time.cfl=3", "resolution.dx=0.0125"];
+    let mut args = vec!["dam-break", "--no-window", "--backend", "gpu", "--t-end", "0.3", "-q"];
+    for s in &set {
+        args.extend(["--set", s]);
+    }
+    let out = common::jetsph(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("unstable at t = ") && err.contains("fluid particle") && err.contains("rho0"),
+        "{err}"
+    );
+}
