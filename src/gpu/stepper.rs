@@ -14,7 +14,7 @@ use crate::sph::solver::{ExternalSetup, ExternalState, ExternalStep};
 use crate::sph::{Instability, Solver};
 
 /// The stages of solver.wgsl, in the order an advection step runs them.
-const SORT: [&str; 8] = ["key", "scan_local", "scan_top", "scan_add", "scatter", "rank", "gather", ""];
+const SORT: [&str; 7] = ["key", "scan_local", "scan_top", "scan_add", "scatter", "rank", "gather"];
 const START: [&str; 4] = ["pairs_build", "pass1", "walls_apply", "finish"];
 const SUBSTEP: [&str; 6] = ["drift", "wall_pressure", "momentum", "kick", "continuity", "density"];
 const END: [&str; 5] = ["speed", "shift_compute", "shift_apply", "hold", "check"];
@@ -34,6 +34,10 @@ pub struct GpuStepper {
     /// advance, in [`crate::sph::Work`]'s order of stages.
     timing: Option<Timing>,
     stage_seconds: [f64; 7],
+    /// The particles and their background balance as the next upload sends them (kept so
+    /// that a round trip's steps do not allocate).
+    staging: Vec<Particle>,
+    balance: Vec<[f32; 2]>,
 }
 
 impl GpuStepper {
@@ -73,7 +77,7 @@ impl GpuStepper {
             immediate_size: 0,
         });
         let mut pipelines = std::collections::HashMap::new();
-        for name in SORT.iter().chain(&START).chain(&SUBSTEP).chain(&END).filter(|s| !s.is_empty()) {
+        for name in SORT.iter().chain(&START).chain(&SUBSTEP).chain(&END) {
             let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(name),
                 layout: Some(&layout),
@@ -95,6 +99,8 @@ impl GpuStepper {
             setup,
             timing: None,
             stage_seconds: [0.0; 7],
+            staging: Vec::new(),
+            balance: Vec::new(),
         })
     }
 
@@ -111,7 +117,9 @@ impl GpuStepper {
         }
         let start = Instant::now();
         let (mut v_max, mut a_max) = solver.prepare_external();
-        self.upload(solver, None);
+        self.balance.clear();
+        self.balance.resize(solver.parts.len(), [0.0; 2]);
+        self.upload(solver);
         let mut bad = false;
         let first = solver.steps();
         while solver.time() < t_target && !bad && solver.steps() - first < steps {
@@ -145,7 +153,8 @@ impl GpuStepper {
         let mut result = Ok(());
         while solver.time() < t_target && solver.steps() - first < steps {
             let (s, balance) = solver.begin_external_step(t_target);
-            let balance: Vec<[f32; 2]> = balance.iter().map(|b| [b[0] as f32, b[1] as f32]).collect();
+            self.balance.clear();
+            self.balance.extend(balance.iter().map(|b| [b[0] as f32, b[1] as f32]));
             // The sound speed may have followed the jet, and the particle count changed.
             let n = solver.parts.len();
             self.params = Params::new(&solver.external_setup(), n);
@@ -158,7 +167,7 @@ impl GpuStepper {
                 });
                 break;
             }
-            self.upload(solver, Some(&balance));
+            self.upload(solver);
             let r = self.step(&s);
             let mut state = self.download(solver.model().rho0);
             state.into_origin_order();
@@ -195,33 +204,24 @@ impl GpuStepper {
     }
 
     /// The solver's particles into the device's buffers, in the solver's order, with the
-    /// background balance of each (zero without).
-    fn upload(&mut self, solver: &Solver, balance: Option<&[[f32; 2]]>) {
+    /// background balance of each (`self.balance`).
+    fn upload(&mut self, solver: &Solver) {
         let p = &solver.parts;
         let rho0 = solver.model().rho0;
-        let parts: Vec<Particle> = (0..p.len())
-            .map(|i| Particle {
-                pos: [p.x[i] as f32, p.y[i] as f32],
-                vel: [p.u[i] as f32, p.v[i] as f32],
-                dev: (p.rho[i] - rho0) as f32,
-                drho: if p.kind[i] == Kind::Fluid { p.drho[i] as f32 } else { 0.0 },
-                mass: p.mass[i] as f32,
-                flags: p.kind[i] as u32 | (p.no_slip[i] as u32) << 2,
-                origin: i as u32,
-                id: p.id[i] as u32,
-            })
-            .collect();
+        self.staging.clear();
+        self.staging.extend((0..p.len()).map(|i| Particle {
+            pos: [p.x[i] as f32, p.y[i] as f32],
+            vel: [p.u[i] as f32, p.v[i] as f32],
+            dev: (p.rho[i] - rho0) as f32,
+            drho: if p.kind[i] == Kind::Fluid { p.drho[i] as f32 } else { 0.0 },
+            mass: p.mass[i] as f32,
+            flags: p.kind[i] as u32 | (p.no_slip[i] as u32) << 2,
+            origin: i as u32,
+            id: p.id[i] as u32,
+        }));
         let queue = &self.compute.queue;
-        queue.write_buffer(&self.bufs.parts, 0, bytemuck::cast_slice(&parts));
-        let zeros;
-        let balance = match balance {
-            Some(b) => b,
-            None => {
-                zeros = vec![[0.0f32; 2]; p.len()];
-                &zeros
-            }
-        };
-        queue.write_buffer(&self.bufs.balance, 0, bytemuck::cast_slice(balance));
+        queue.write_buffer(&self.bufs.parts, 0, bytemuck::cast_slice(&self.staging));
+        queue.write_buffer(&self.bufs.balance, 0, bytemuck::cast_slice(&self.balance));
     }
 
     /// One advection step as planned; returns the result slots.
@@ -241,7 +241,6 @@ impl GpuStepper {
         let groups = n.div_ceil(WORKGROUP);
         let sort: Vec<(&str, u32)> = SORT
             .iter()
-            .filter(|s| !s.is_empty())
             .map(|&name| {
                 let g = match name {
                     "scan_local" | "scan_add" => self.params.n_blocks,
