@@ -7,7 +7,7 @@
 mod common;
 
 use common::{JetRun, assert_keeps_momentum, jet_run, momentum_balance};
-use jetsph::diagnostics::jet::{Interpolator, momentum_flux_particles};
+use jetsph::diagnostics::jet::{Interpolator, flow_force_particles, momentum_flux_particles};
 use jetsph::scene;
 use jetsph::sph::Solver;
 
@@ -15,10 +15,11 @@ use jetsph::sph::Solver;
 /// once the flow under the spreading surface hump has settled (the averages over 1.4-2.0 s and
 /// 2.0-2.6 s agree within 0.06 J0 at each station, 0.03 with the symplectic scheme; over
 /// 0.8-1.4 s, still gathering, J reaches 1.10 J0 at 5 b; both at CFL 0.5). Measured with the
-/// scene's dual-criteria stepping at CFL 0.55: J / J0 = 0.938, 0.927, 0.989, 0.953, 0.997 (at
-/// 0.45: 0.939, 0.971, 0.986, 0.968, 1.022; Verlet at 0.45: 0.966, 0.985, 1.009, 0.992, 1.015);
-/// mass flux 1.011 rho0 U0 b (the buffer's density at 0.2 m depth is 1 % above rho0); fluid
-/// count 0.9983 of the window's start at its end.
+/// scene's dual-criteria stepping at CFL 0.55 and its acoustic damping (gamma = 100 / s):
+/// J / J0 = 0.965, 0.996, 0.970, 0.963, 1.027 (at CFL 0.45: 0.970, 1.023, 1.003, 0.986, 1.010;
+/// undamped at 0.55: 0.938, 0.927, 0.989, 0.953, 0.997); mass flux 1.011 rho0 U0 b (the
+/// buffer's density at 0.2 m depth is 1 % above rho0); fluid count 0.9988 of the window's start
+/// at its end.
 #[test]
 fn tank_bottom_jet_keeps_its_momentum() {
     let r = jet_run("tank-bottom-jet", &[], 0.0, [1.4, 2.6], &[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -27,17 +28,86 @@ fn tank_bottom_jet_keeps_its_momentum() {
     assert!((r.n_ratio - 1.0).abs() < 0.02, "the open ends keep the level: {}", r.n_ratio);
 }
 
-/// The downward jet from 0.75 b below the surface, near its nozzle (1-2 b), t = 1.4-2.6 s.
-/// Measured: J / J0 = 1.073, 1.079; mass flux 1.000 rho0 U0 b; fluid count 1.0000 (over t =
-/// 0.8-1.4 s J is 1.10 J0 at 1 b). Further down J is not the jet's conserved quantity: the jet
-/// pulls the surface down around its wall-less nozzle and the pressure inside it recovers on
-/// the way (J plus the pressure-excess integral is the conserved flow force).
+/// The downward jet from 0.75 b below the surface, t = 1.4-2.6 s (61 states 0.02 s apart).
+/// Its momentum flux J is not what it conserves: the jet pulls the surface down around its
+/// wall-less nozzle, its exit is over-pressured, and J rises on the way down as that pressure
+/// recovers. What the steady flow keeps between two sections across the whole tank (whose
+/// ends are open at the hydrostatic pressure) is the flow force
+/// S = integral of (u_s^2 + (p - p_h) / rho0) dn (diagnostics::jet::flow_force_particles), p_h
+/// the hydrostatic pressure at the section's depth, taken as the far strips' (0.25-0.45 m from
+/// the axis) mean pressure there: an analytic rho0 g (level - y) would carry the scheme's
+/// hydrostatic error (0.5 %, some 5 Pa at 0.1 m, 0.3 J0 over the tank's width) into S.
+/// Checked: J within 10 % of J0 at 1 b, S within 0.15 J0 of the exit's (at b / 4) over 1-5 b
+/// (half of J's rise), the nozzle's mass flux and the fluid count. Measured (2026-12-22):
+/// J / J0 = 1.037, 1.078, 1.099, 1.256, 1.335, 1.332 at 0.25, 1-5 b; S - S_exit = +0.026,
+/// +0.024, +0.096, +0.042, +0.061 J0 at 1-5 b (standard errors 0.040, 0.061, 0.097, 0.085,
+/// 0.095 J0 from six 0.2 s batches); mass flux 1.000 rho0 U0 b; fluid count 0.9995. Over
+/// t = 1.4-8.6 s it is not held from 3 b on (+0.19 J0, standard error 0.06; docs/validation.md).
 #[test]
-fn tank_top_jet_keeps_its_momentum() {
-    let r = jet_run("tank-top-jet", &[], 0.0, [1.4, 2.6], &[1.0, 2.0]);
-    assert_keeps_momentum("tank-top-jet", &r, 0.1);
-    assert!((r.mass_flux - 1.0).abs() < 0.02, "{}", r.mass_flux);
-    assert!((r.n_ratio - 1.0).abs() < 0.02, "the open ends keep the level: {}", r.n_ratio);
+fn tank_top_jet_keeps_its_flow_force() {
+    let sc = common::load("tank-top-jet", &[]);
+    let jet = sc.jet.clone().unwrap();
+    let (u0, b, dx, rho0) = (jet.velocity, jet.width, sc.resolution.dx, sc.fluid.rho0);
+    let g = -sc.fluid.gravity[1];
+    let j0 = u0 * u0 * b;
+    let stations = [0.25, 1.0, 2.0, 3.0, 4.0, 5.0];
+    let mut sim = Solver::new(&sc);
+    sim.run_to(1.4).unwrap();
+    let (m0, n0) = (sim.mass_jet(), sim.totals().n_fluid);
+    let exit = sim.jet_exit().unwrap();
+    let (mut force, mut flux) = (Vec::new(), Vec::new());
+    let states = 60;
+    for k in 0..=states {
+        sim.run_to(1.4 + 1.2 * k as f64 / states as f64).unwrap();
+        let snap = sim.snapshot();
+        let row: Vec<[f64; 2]> = stations
+            .iter()
+            .map(|&sb| {
+                let y = exit.centre[1] - sb * b;
+                // The level whose hydrostatic pressure the far strips hold at this depth.
+                let far: Vec<f64> = (0..snap.len())
+                    .filter(|&i| {
+                        snap.kind[i] == jetsph::sph::Kind::Fluid
+                            && (snap.y[i] - y).abs() < dx
+                            && (0.25..=0.45).contains(&(snap.x[i] - exit.centre[0]).abs())
+                    })
+                    .map(|i| snap.p[i] / (rho0 * g) + snap.y[i])
+                    .collect();
+                let level = far.iter().sum::<f64>() / far.len() as f64;
+                let (o, d) = (exit.centre, exit.direction);
+                let s = flow_force_particles(&snap, dx, o, d, sb * b, 0.5, level, rho0, g);
+                let j = momentum_flux_particles(&snap, dx, o, d, sb * b, 5.0 * b, 0.0).unwrap_or(0.0);
+                [s / j0, j / j0]
+            })
+            .collect();
+        force.push(row.iter().map(|r| r[0] - row[0][0]).collect::<Vec<f64>>());
+        flux.push(row.iter().map(|r| r[1]).collect::<Vec<f64>>());
+    }
+    let mass_flux = (sim.mass_jet() - m0) / 1.2 / (rho0 * u0 * b);
+    let n_ratio = sim.totals().n_fluid as f64 / n0 as f64;
+    let mean = |rows: &[Vec<f64>], k: usize| rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64;
+    // Standard errors from the means of six consecutive 0.2 s batches.
+    let se = |k: usize| {
+        let per = force.len() / 6;
+        let m: Vec<f64> = force.chunks(per).take(6).map(|c| mean(c, k)).collect();
+        let mm = m.iter().sum::<f64>() / 6.0;
+        (m.iter().map(|v| (v - mm).powi(2)).sum::<f64>() / 30.0).sqrt()
+    };
+    for (k, sb) in stations.iter().enumerate() {
+        eprintln!(
+            "tank-top-jet: {sb:4.2} b: J / J0 = {:.4}, S - S_exit = {:+.4} J0 (standard error {:.4})",
+            mean(&flux, k),
+            mean(&force, k),
+            se(k)
+        );
+    }
+    eprintln!("tank-top-jet: nozzle mass flux {mass_flux:.4} rho0 U0 b; fluid count ratio {n_ratio:.4}");
+    assert!((mean(&flux, 1) - 1.0).abs() < 0.1, "J at 1 b: {}", mean(&flux, 1));
+    for (k, sb) in stations.iter().enumerate().skip(1) {
+        assert!(mean(&force, k).abs() < 0.15, "S - S_exit at {sb} b: {}", mean(&force, k));
+    }
+    assert!((mass_flux - 1.0).abs() < 0.02, "{mass_flux}");
+    assert!((n_ratio - 1.0).abs() < 0.02, "the open ends keep the level: {n_ratio}");
 }
 
 /// The coflow jet in its 50 b channel, t = 5-7 s (the head leaves at 4.5 s): excess momentum

@@ -307,6 +307,46 @@ fn tank_bottom_jet_long_run(n: f64) {
     assert!((level_worst - 1.0).abs() < 0.01, "water level {level_worst} H at t = {t_worst} s");
 }
 
+/// The tank's pressure noise away from the jet, as the RMS over 2 cm cells of each cell's mean
+/// pressure's standard deviation in time (diagnostics::noise::CellNoise), in the cells at
+/// 0.24-0.40 m to each side of the axis below y = 0.16 m, over 61 states at t = 0.8-1.4 s, over
+/// the jet's dynamic pressure rho0 U0^2 / 2 = 500 Pa. Undamped, the tank's acoustic modes (bed
+/// to surface, 18 and 55 Hz, and end to end) ring at 62 Pa (12.5 %); the scene's acoustic
+/// damping (gamma = 100 / s) takes that to 12.9 Pa (2.6 %). Measured 2026-12-22.
+fn tank_noise(set: &[&str]) -> f64 {
+    let sc = load("tank-bottom-jet", set);
+    let u0 = sc.jet.as_ref().unwrap().velocity;
+    let mut sim = Solver::new(&sc);
+    let mut cells = [
+        noise::CellNoise::new([-0.4, -0.24], [0.0, 0.16], 0.02),
+        noise::CellNoise::new([0.24, 0.4], [0.0, 0.16], 0.02),
+    ];
+    let (t0, t1, n) = (0.8, 1.4, 60);
+    for k in 0..=n {
+        sim.run_to(t0 + (t1 - t0) * k as f64 / n as f64).unwrap();
+        let snap = sim.snapshot();
+        cells.iter_mut().for_each(|c| c.add(&snap));
+    }
+    let [(l, nl), (r, nr)] = cells.map(|c| c.rms());
+    assert_eq!((nl, nr), (64, 64), "every cell held water throughout");
+    ((l * l + r * r) / 2.0).sqrt() / (0.5 * sc.fluid.rho0 * u0 * u0)
+}
+
+/// (e) The acoustic damping takes the tank's ringing out: the noise of [`tank_noise`] below
+/// 5 % of the jet's dynamic pressure with it, above 10 % without (about 20 s).
+#[test]
+fn acoustic_damping_quiets_the_tank() {
+    let damped = tank_noise(&[]);
+    let undamped = tank_noise(&["physics.acoustic_damping=0"]);
+    eprintln!(
+        "tank-bottom-jet: pressure noise {:.2} % damped, {:.2} % undamped",
+        100.0 * damped,
+        100.0 * undamped
+    );
+    assert!(damped < 0.05, "damped: {damped}");
+    assert!(undamped > 0.10, "undamped: {undamped}");
+}
+
 /// Shifting beside a buffer: a free jet with shifting on (K = 12) runs through its start.
 /// Shifted against the inflow buffer's imposed lattice, a particle just past the inlet was
 /// pushed back through the nozzle plate at t = 0.205 s (step 125); with buffers' neighbours

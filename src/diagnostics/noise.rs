@@ -60,3 +60,86 @@ pub fn clumping(
     }
     Clumping { n, min, below_half: below as f64 / n.max(1) as f64 }
 }
+
+/// Pressure unsteadiness in fixed cells over a run: each snapshot's mean fluid pressure in
+/// each square cell of a region, and at the end the RMS over the cells of each cell mean's
+/// standard deviation in time,
+/// ```text
+/// sigma = sqrt( (1/N) sum_c (1/K) sum_k (P_ck - <P_c>)^2 ),  <P_c> = (1/K) sum_k P_ck,
+/// ```
+/// over the N cells that held fluid in all K snapshots. Away from a jet this is the tank's
+/// acoustic (and sloshing) noise: the cells average out the particle-scale noise that
+/// [`pressure_noise`] measures, and the time mean takes out the hydrostatic and the mean flow's
+/// pressure.
+#[derive(Debug, Clone)]
+pub struct CellNoise {
+    x: [f64; 2],
+    y: [f64; 2],
+    size: f64,
+    cols: usize,
+    rows: usize,
+    sum: Vec<f64>,
+    sum2: Vec<f64>,
+    seen: Vec<usize>,
+    samples: usize,
+}
+
+impl CellNoise {
+    /// Cells of side `size` tiling [x0, x1] x [y0, y1] (the last column and row dropped where
+    /// the side is not a multiple of `size`).
+    pub fn new(x: [f64; 2], y: [f64; 2], size: f64) -> Self {
+        let cols = ((x[1] - x[0]) / size + 1e-9).floor().max(0.0) as usize;
+        let rows = ((y[1] - y[0]) / size + 1e-9).floor().max(0.0) as usize;
+        let n = cols * rows;
+        CellNoise {
+            x,
+            y,
+            size,
+            cols,
+            rows,
+            sum: vec![0.0; n],
+            sum2: vec![0.0; n],
+            seen: vec![0; n],
+            samples: 0,
+        }
+    }
+
+    /// Adds one snapshot: each cell's mean fluid pressure.
+    pub fn add(&mut self, s: &Snapshot) {
+        let n = self.cols * self.rows;
+        let (mut p, mut k) = (vec![0.0; n], vec![0usize; n]);
+        for i in (0..s.len()).filter(|&i| s.kind[i] == Kind::Fluid) {
+            let (cx, cy) = ((s.x[i] - self.x[0]) / self.size, (s.y[i] - self.y[0]) / self.size);
+            if cx < 0.0 || cy < 0.0 || cx >= self.cols as f64 || cy >= self.rows as f64 {
+                continue;
+            }
+            let c = cy as usize * self.cols + cx as usize;
+            p[c] += s.p[i];
+            k[c] += 1;
+        }
+        for c in (0..n).filter(|&c| k[c] > 0) {
+            let m = p[c] / k[c] as f64;
+            self.sum[c] += m;
+            self.sum2[c] += m * m;
+            self.seen[c] += 1;
+        }
+        self.samples += 1;
+    }
+
+    /// Snapshots added.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// sigma (Pa) and the number of cells it is over; NaN where no cell held fluid throughout.
+    pub fn rms(&self) -> (f64, usize) {
+        let k = self.samples as f64;
+        let (mut v, mut n) = (0.0, 0usize);
+        for c in (0..self.seen.len()).filter(|&c| self.seen[c] == self.samples && self.samples > 1) {
+            let mean = self.sum[c] / k;
+            v += (self.sum2[c] / k - mean * mean).max(0.0);
+            n += 1;
+        }
+        if n == 0 { (f64::NAN, 0) } else { ((v / n as f64).sqrt(), n) }
+    }
+}

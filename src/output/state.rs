@@ -25,7 +25,7 @@ use crate::sph::Solver;
 pub const STATE_MAGIC: &[u8; 8] = b"JETSPHst";
 /// The layout version this build writes and reads. Raise it with any change to the fields
 /// of the solver or of what it holds (the test `layout_is_that_of_this_version` fails then).
-pub const STATE_VERSION: u32 = 3;
+pub const STATE_VERSION: u32 = 4;
 const HEADER: usize = 24;
 
 /// A run's state at one of its output times.
@@ -137,7 +137,7 @@ mod tests {
             .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
         assert_eq!(
             (STATE_VERSION, fingerprint),
-            (3, 0x55df_18cf_d7a9_37d8),
+            (4, 0x03c9_08c8_d25f_1b96),
             "the solver's fields changed: raise STATE_VERSION and set the fingerprint here to {fingerprint:#x}"
         );
     }

@@ -310,6 +310,11 @@ pub struct Physics {
     /// against that drift (measurements: docs/notes/2026-12-21-tank-long-run.md).
     #[serde(default = "default_volume_relaxation")]
     pub volume_relaxation: f64,
+    /// Acoustic damping gamma (1/s): the velocity's gradient part, found on a coarse grid,
+    /// decays at this rate (`sph::damping`), which takes the weakly compressible fluid's
+    /// low acoustic modes out of a tank and leaves the flow. 0 (the default) turns it off.
+    #[serde(default)]
+    pub acoustic_damping: f64,
 }
 
 impl Default for Physics {
@@ -325,6 +330,7 @@ impl Default for Physics {
             u_ref: 0.0,
             mach_factor: default_mach_factor(),
             volume_relaxation: default_volume_relaxation(),
+            acoustic_damping: 0.0,
         }
     }
 }

@@ -246,6 +246,22 @@ fn validation_errors() {
     let (f, m) = field("dam-break", &["resolution.dx=0.0001"]);
     assert_eq!(f, "resolution.dx");
     assert!(m.contains("particles"), "{m}");
+    // The acoustic damping's grid needs a side where its potential vanishes, and no period.
+    let (f, m) = field("taylor-green", &["physics.acoustic_damping=10"]);
+    assert_eq!(f, "physics.acoustic_damping");
+    assert!(m.contains("periodic"), "{m}");
+    let (f, m) = field(
+        "dam-break",
+        &[
+            "domain.top=no-slip",
+            "physics.free_surface=false",
+            "physics.u_ref=2",
+            "physics.acoustic_damping=10",
+        ],
+    );
+    assert_eq!(f, "physics.acoustic_damping");
+    assert!(m.contains("closed box"), "{m}");
+    assert!(set("dam-break", &["physics.acoustic_damping=10"]).is_ok());
 
     for (key, value) in [
         ("name", "\"\""),
@@ -258,6 +274,8 @@ fn validation_errors() {
         ("physics.delta", "2"),
         ("physics.mach_factor", "0.5"),
         ("physics.u_ref", "-1"),
+        ("physics.acoustic_damping", "-1"),
+        ("physics.acoustic_damping", "2000"),
         ("time.t_end", "0"),
         ("time.cfl", "4"),
         ("output.every", "-1"),

@@ -150,6 +150,25 @@ pub fn validate(scene: &Scene) -> Result<(), (String, String)> {
             format!("must be 0 (off) or at least 10 acoustic times h / c0 (got {tau})"),
         )?;
     }
+    let gamma = scene.physics.acoustic_damping;
+    if !(gamma.is_finite() && (0.0..=1000.0).contains(&gamma)) {
+        bad("physics.acoustic_damping", format!("must be >= 0 and <= 1000 per second (got {gamma})"))?;
+    }
+    let sides = [d.left, d.right, d.bottom, d.top];
+    if gamma > 0.0 && sides.contains(&Side::Periodic) {
+        bad(
+            "physics.acoustic_damping",
+            "must be 0 with a periodic side: its grid's potential holds at walls, open sides and the free surface"
+                .to_string(),
+        )?;
+    }
+    if gamma > 0.0 && !sides.iter().any(|s| matches!(s, Side::None | Side::Open)) {
+        bad(
+            "physics.acoustic_damping",
+            "must be 0 in a closed box: its grid's potential needs a free surface or an open side"
+                .to_string(),
+        )?;
+    }
     let pb = scene.physics.background_pressure;
     if !(pb.is_finite() && pb >= 0.0) {
         bad("physics.background_pressure", format!("must be >= 0 Pa (got {pb})"))?;

@@ -168,6 +168,28 @@ fn continuity_impl<const DIFFUSION: bool>(
     });
 }
 
+/// The velocity divergence of every fluid particle over the frozen pairs, the continuity
+/// sum's velocity part sum_b (v_b - v_a) . grad_a W V_b (walls static), at the current
+/// velocities and volumes `vol` (0 for others): what [`crate::sph::damping`] projects.
+pub fn divergence(parts: &Particles, vol: &[f64], pairs: &Pairs, out: &mut Vec<f64>) {
+    out.resize(parts.len(), 0.0);
+    out.par_iter_mut().enumerate().with_min_len(512).for_each(|(a, o)| {
+        if parts.kind[a] != Kind::Fluid {
+            *o = 0.0;
+            return;
+        }
+        let (ua, va) = (parts.u[a], parts.v[a]);
+        let mut div = 0.0;
+        for pr in pairs.of(a) {
+            let b = pr.index();
+            let (rx, ry, f) = (pr.rx as f64, pr.ry as f64, pr.f as f64);
+            let (cu, cv) = if pr.has(FLUID_LIKE) { (parts.u[b] - ua, parts.v[b] - va) } else { (-ua, -va) };
+            div += (cu * rx + cv * ry) * f * vol[b];
+        }
+        *o = div;
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,7 @@
 //! The SPH solver: pure physics, no files, threads or windows.
 
 pub mod acoustic;
+pub mod damping;
 pub mod equations;
 pub mod integrator;
 pub mod kernel;

@@ -46,6 +46,24 @@ pub fn momentum_flux(
     Some(j)
 }
 
+/// The fluid particles of the slab 2 dx thick across the axis (from `origin` along `dir`) at
+/// distance `s`, within `reach` of the axis, each with its velocity along the axis u_s.
+fn slab(
+    snap: &Snapshot,
+    dx: f64,
+    origin: [f64; 2],
+    dir: [f64; 2],
+    s: f64,
+    reach: f64,
+) -> impl Iterator<Item = (usize, f64)> + '_ {
+    let normal = [-dir[1], dir[0]];
+    (0..snap.len()).filter(|&i| snap.kind[i] == Kind::Fluid).filter_map(move |i| {
+        let (rx, ry) = (snap.x[i] - origin[0], snap.y[i] - origin[1]);
+        let (si, ni) = (rx * dir[0] + ry * dir[1], rx * normal[0] + ry * normal[1]);
+        ((si - s).abs() < dx && ni.abs() <= reach).then(|| (i, snap.u[i] * dir[0] + snap.v[i] * dir[1]))
+    })
+}
+
 /// The jet's kinematic momentum flux J = integral of u_s (u_s - u_a) dn across the axis at
 /// distance `s`, summed over the particles themselves: J = sum_i V_i u_s (u_s - u_a) / (2 dx)
 /// over the fluid particles of a slab 2 dx thick centred on the station, within `reach` of
@@ -61,21 +79,38 @@ pub fn momentum_flux_particles(
     reach: f64,
     ambient: f64,
 ) -> Option<f64> {
-    let normal = [-dir[1], dir[0]];
-    let slab: Vec<f64> = (0..snap.len())
-        .filter(|&i| snap.kind[i] == Kind::Fluid)
-        .filter_map(|i| {
-            let (rx, ry) = (snap.x[i] - origin[0], snap.y[i] - origin[1]);
-            let (si, ni) = (rx * dir[0] + ry * dir[1], rx * normal[0] + ry * normal[1]);
-            ((si - s).abs() < dx && ni.abs() <= reach).then(|| snap.u[i] * dir[0] + snap.v[i] * dir[1])
-        })
-        .collect();
+    let slab: Vec<f64> = slab(snap, dx, origin, dir, s, reach).map(|(_, us)| us).collect();
     let peak = slab.iter().map(|u| u - ambient).fold(f64::NEG_INFINITY, f64::max);
     if peak.is_nan() || peak <= 0.0 {
         return None;
     }
     let sum: f64 = slab.iter().filter(|&&u| u - ambient > 0.01 * peak).map(|u| u * (u - ambient)).sum();
     Some(sum * dx * dx / (2.0 * dx))
+}
+
+/// The kinematic flow force across the whole section at distance `s` along a vertical jet's
+/// axis (gravity along -y), S / rho0 = integral of (u_s^2 + (p - p_h) / rho0) dn, summed over
+/// the fluid particles of a slab 2 dx thick within `reach` of the axis as
+/// sum_i V_i (u_s^2 + (p_i - p_h(y_i)) / rho0) / (2 dx) (V_i = dx^2), p_h = rho0 g (level - y)
+/// the hydrostatic pressure under the surface `level`. Between two sections that span the
+/// tank, with open ends at the hydrostatic pressure, the steady flow conserves it: what the
+/// jet gains in momentum flux it loses in pressure (the flow force of a plunging jet).
+#[allow(clippy::too_many_arguments)]
+pub fn flow_force_particles(
+    snap: &Snapshot,
+    dx: f64,
+    origin: [f64; 2],
+    dir: [f64; 2],
+    s: f64,
+    reach: f64,
+    level: f64,
+    rho0: f64,
+    g: f64,
+) -> f64 {
+    let sum: f64 = slab(snap, dx, origin, dir, s, reach)
+        .map(|(i, us)| us * us + (snap.p[i] - rho0 * g * (level - snap.y[i])) / rho0)
+        .sum();
+    sum * dx * dx / (2.0 * dx)
 }
 
 /// The kinematic momentum flux K = int u^2 dy of a slot of width `b` at mean velocity `u`

@@ -12,7 +12,7 @@ mod theory;
 pub use super::interpolate::{Interpolator, Sample};
 pub use axis::{ambient_speed, stations};
 pub use fits::{PowerLaw, fit_power_laws};
-pub use flux::{momentum_flux, momentum_flux_particles, nozzle_momentum_flux};
+pub use flux::{flow_force_particles, momentum_flux, momentum_flux_particles, nozzle_momentum_flux};
 pub use measures::{JetMeasures, MEASURES, MeasureDef, PENETRATION_FRACTION, STATIONS_B, penetration};
 pub use rows::{JetRow, rows};
 pub use section::{MeanProfiles, Section, section, section_in_current, volume_flux};

@@ -80,6 +80,13 @@ impl Solver {
             verlet_ready: false,
             a_max_last: 0.0,
             shifting_strength: scene.physics.shifting_strength,
+            damping: crate::sph::damping::AcousticDamping::new(
+                scene.physics.acoustic_damping,
+                (d.x, d.y),
+                [d.left, d.right, d.bottom, d.top],
+                res.dx,
+            ),
+            damping_scratch: Default::default(),
             dx: res.dx,
             n_fluid0,
             excess_integral: 0.0,

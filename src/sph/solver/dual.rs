@@ -1,8 +1,9 @@
 //! Dual-criteria time stepping (Zhang, Rezavand & Hu, J. Comput. Phys. 2020): an advection
 //! step, sized so that no particle moves more than [`ADVECTION_CFL`] h, takes the particle
-//! configuration once (pass 1, the frozen pairs of [`Pairs`], the background balance), and
-//! within it acoustic sub-steps, each a Stormer-Verlet step at the acoustic limit, advance
-//! positions, velocities and densities with the sums of [`acoustic`] over the frozen pairs.
+//! configuration once (pass 1, the frozen pairs of [`Pairs`], the background balance and the
+//! acoustic damping), and within it acoustic sub-steps, each a Stormer-Verlet step at the
+//! acoustic limit, advance positions, velocities and densities with the sums of [`acoustic`]
+//! over the frozen pairs.
 //! The open boundaries, shifting and the stability checks act once an advection step.
 
 use rayon::prelude::*;
@@ -41,6 +42,7 @@ impl Solver {
         self.rates.clear();
         self.rates.resize(self.parts.len(), [0.0; 3]);
         self.balance_background();
+        self.damp_acoustics(true);
         self.balance.clone_from(&self.rates);
         // The first half-drift takes Drho from the last sub-step, as a Verlet step does.
         self.packed.resize(self.parts.len(), acoustic::State::default());

@@ -85,7 +85,8 @@ impl ExternalState {
 
 impl Solver {
     /// Why another backend cannot step this solver, in one line naming the scene field; None
-    /// where it can: dual-criteria stepping.
+    /// where it can: dual-criteria stepping, and the acoustic damping (whose grid solve is the
+    /// solver's, at each step's start) only where the state comes back every step.
     pub fn external_unsupported(&self) -> Option<String> {
         if self.integrator != Integrator::Dual {
             return Some(format!(
@@ -93,6 +94,13 @@ impl Solver {
                  add --set time.integrator=dual)",
                 self.name,
                 format!("{:?}", self.integrator).to_lowercase()
+            ));
+        }
+        if self.damping.is_some() && !self.external_round_trip() {
+            return Some(format!(
+                "scene '{}': the GPU backend takes physics.acoustic_damping only in scenes with open boundaries \
+                 (set it to 0 here)",
+                self.name
             ));
         }
         if self.parts.next_id > u32::MAX as u64 {
@@ -208,8 +216,8 @@ impl Solver {
 
     /// An advection step's start where the state goes back and forth each step: the solver's
     /// own step start (schedule, marks, sound speed, lanes, its sort, the step's size), and the
-    /// background balance [du/dt, dv/dt, 0] that the sub-steps add to the fluid's momentum
-    /// rates (zero where the scene has no pressure zones).
+    /// background balance and the acoustic damping [du/dt, dv/dt, 0] that the sub-steps add to
+    /// the fluid's momentum rates (zero where the scene has neither).
     pub fn begin_external_step(&mut self, t_max: f64) -> (ExternalStep, &[[f64; 3]]) {
         let (dt, v_max, a_max) = self.begin_step(t_max);
         let substeps = self.acoustic_substeps(dt, v_max, a_max);
@@ -217,6 +225,7 @@ impl Solver {
         self.rates.clear();
         self.rates.resize(self.parts.len(), [0.0; 3]);
         self.balance_background();
+        self.damp_acoustics(false);
         (ExternalStep { dt, substeps, skin: self.skin_used, v_max, a_max }, &self.rates)
     }
 

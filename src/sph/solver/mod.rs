@@ -159,6 +159,11 @@ pub struct Solver {
     a_max_last: f64,
     /// K of the shifting displacement (see [`super::equations::shifting`]).
     shifting_strength: f64,
+    /// The acoustic damping, where the scene has one (`physics.acoustic_damping`).
+    #[serde(default)]
+    damping: Option<super::damping::AcousticDamping>,
+    #[serde(skip)]
+    damping_scratch: super::damping::Scratch,
     dx: f64,
     /// Fluid particles at the start (the drain check's reference).
     n_fluid0: usize,

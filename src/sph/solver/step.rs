@@ -127,6 +127,24 @@ impl Solver {
         self.work.time_boundaries += t1.elapsed().as_secs_f64();
     }
 
+    /// Adds the acoustic damping's -gamma grad phi to the fluid's momentum rates
+    /// ([`crate::sph::damping`]), where the scene has it, the velocity divergence summed over
+    /// the advection step's frozen pairs (`from_pairs`) or over the grid; booked with the sums.
+    pub(super) fn damp_acoustics(&mut self, from_pairs: bool) {
+        let Some(d) = &self.damping else { return };
+        let t1 = std::time::Instant::now();
+        let (p, vol, s) = (&self.parts, &self.vol, &mut self.damping_scratch);
+        if from_pairs {
+            crate::sph::acoustic::divergence(p, vol, &self.pairs, &mut s.div);
+        } else {
+            crate::sph::damping::divergence(&self.model, p, vol, &self.grid, &mut s.div);
+        }
+        let div = std::mem::take(&mut s.div);
+        d.add(p, vol, &div, s, &mut self.rates);
+        self.damping_scratch.div = div;
+        self.work.time_pass2 += t1.elapsed().as_secs_f64();
+    }
+
     /// Counts one right-hand-side evaluation over the fluid.
     fn count_evaluation(&mut self) {
         self.work.rhs_evaluations += 1;
@@ -140,6 +158,7 @@ impl Solver {
         equations::rates(&self.model, &self.parts, &self.vol, &self.grid, &self.aux, &mut self.rates);
         self.work.time_pass2 += t1.elapsed().as_secs_f64();
         self.balance_background();
+        self.damp_acoustics(false);
         self.count_evaluation();
     }
 
@@ -171,6 +190,7 @@ impl Solver {
         self.take_wall_state();
         self.work.time_pass2 += t1.elapsed().as_secs_f64();
         self.balance_background();
+        self.damp_acoustics(false);
         let t1 = std::time::Instant::now();
         let rates = &self.rates;
         Self::update(&mut self.parts, rho0, c0, |i, s| {
