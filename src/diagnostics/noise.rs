@@ -126,11 +126,6 @@ impl CellNoise {
         self.samples += 1;
     }
 
-    /// Snapshots added.
-    pub fn samples(&self) -> usize {
-        self.samples
-    }
-
     /// sigma (Pa) and the number of cells it is over; NaN where no cell held fluid throughout.
     pub fn rms(&self) -> (f64, usize) {
         let k = self.samples as f64;

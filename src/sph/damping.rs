@@ -52,21 +52,12 @@ enum Cell {
 #[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct AcousticDamping {
     /// gamma (1/s).
-    pub rate: f64,
+    rate: f64,
     origin: [f64; 2],
     cell: [f64; 2],
     n: [usize; 2],
     /// [left, right, bottom, top].
     faces: [Face; 4],
-}
-
-/// Reused storage of [`AcousticDamping::add`].
-#[derive(Debug, Clone, Default)]
-pub struct Scratch {
-    /// The particles' velocity divergences, for the caller to fill.
-    pub div: Vec<f64>,
-    phi: Vec<f64>,
-    grad: Vec<[f64; 2]>,
 }
 
 /// [`AcousticDamping::stencil`]: the fluid cells, and each one's diagonal and links
@@ -128,14 +119,7 @@ impl AcousticDamping {
     /// `vol` and velocity divergences `div` ([`divergence`], or the frozen pairs'
     /// [`crate::sph::acoustic::divergence`]). Serial over cells, so runs stay bit-identical on
     /// any number of threads.
-    pub fn add(
-        &self,
-        parts: &Particles,
-        vol: &[f64],
-        div: &[f64],
-        scratch: &mut Scratch,
-        rates: &mut [[f64; 3]],
-    ) {
+    pub fn add(&self, parts: &Particles, vol: &[f64], div: &[f64], rates: &mut [[f64; 3]]) {
         let cells = self.n[0] * self.n[1];
         let (mut vsum, mut dsum, mut solid) = (vec![0.0; cells], vec![0.0; cells], vec![false; cells]);
         for i in 0..parts.len() {
@@ -160,9 +144,8 @@ impl AcousticDamping {
         // -laplacian phi = -div u, the cell mean of the divergence.
         let rhs: Vec<f64> =
             (0..cells).map(|c| if kind[c] == Cell::Fluid { -dsum[c] / vsum[c] } else { 0.0 }).collect();
-        self.solve(&kind, &rhs, &mut scratch.phi);
-        self.gradients(&kind, &scratch.phi, &mut scratch.grad);
-        let g = &scratch.grad;
+        let phi = self.solve(&kind, &rhs);
+        let g = &self.gradients(&kind, &phi);
         let rate = self.rate;
         (rates, &parts.kind, &parts.x, &parts.y).into_par_iter().with_min_len(4096).for_each(
             |(r, &k, &x, &y)| {
@@ -225,7 +208,7 @@ impl AcousticDamping {
     /// from phi = 0, to a residual of 1e-6 of the right-hand side's: A is symmetric positive
     /// definite on every fluid region that touches air or an open side (a closed region's
     /// singular part is left by the iteration's cap).
-    fn solve(&self, kind: &[Cell], rhs: &[f64], phi: &mut Vec<f64>) {
+    fn solve(&self, kind: &[Cell], rhs: &[f64]) -> Vec<f64> {
         let a = self.stencil(kind);
         let n = a.cells.len();
         let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
@@ -256,19 +239,18 @@ impl AcousticDamping {
             }
             rr = rr_new;
         }
-        phi.clear();
-        phi.resize(kind.len(), 0.0);
+        let mut phi = vec![0.0; kind.len()];
         for (k, &c) in a.cells.iter().enumerate() {
             phi[c] = x[k];
         }
+        phi
     }
 
     /// Central differences of phi at the fluid cells' centres, with the faces' conditions (an
     /// air cell's phi is 0, an open side's face value 0, a wall's or solid's face passes no
     /// gradient); zero elsewhere.
-    fn gradients(&self, kind: &[Cell], phi: &[f64], out: &mut Vec<[f64; 2]>) {
-        out.clear();
-        out.resize(kind.len(), [0.0; 2]);
+    fn gradients(&self, kind: &[Cell], phi: &[f64]) -> Vec<[f64; 2]> {
+        let mut out = vec![[0.0; 2]; kind.len()];
         for c in (0..kind.len()).filter(|&c| kind[c] == Cell::Fluid) {
             let ghost = |f: usize, nb: Option<usize>| match nb {
                 Some(n) => match kind[n] {
@@ -283,6 +265,7 @@ impl AcousticDamping {
             let g: [f64; 4] = std::array::from_fn(|f| ghost(f, nb[f]));
             out[c] = [(g[1] - g[0]) / (2.0 * self.cell[0]), (g[3] - g[2]) / (2.0 * self.cell[1])];
         }
+        out
     }
 
     /// grad phi at (x, y): bilinear over the four nearest cell centres (clamped to the box's
@@ -363,15 +346,13 @@ mod tests {
                 k * k * (k * y).cos()
             })
             .collect();
-        let mut phi = Vec::new();
-        d.solve(&kind, &rhs, &mut phi);
+        let phi = d.solve(&kind, &rhs);
         let a = d.stencil(&kind);
         let mut check = vec![0.0; nx * ny];
         a.apply(&phi, &mut check);
         let worst = check.iter().zip(&rhs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(worst < 1e-5 * k * k, "residual {worst}");
-        let mut g = Vec::new();
-        d.gradients(&kind, &phi, &mut g);
+        let g = d.gradients(&kind, &phi);
         let y = 0.1;
         let got = d.interpolate(&g, 0.5, y);
         let want = -k * (k * y).sin();

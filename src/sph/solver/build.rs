@@ -86,7 +86,7 @@ impl Solver {
                 [d.left, d.right, d.bottom, d.top],
                 res.dx,
             ),
-            damping_scratch: Default::default(),
+            divergence: Vec::new(),
             dx: res.dx,
             n_fluid0,
             excess_integral: 0.0,

@@ -162,8 +162,9 @@ pub struct Solver {
     /// The acoustic damping, where the scene has one (`physics.acoustic_damping`).
     #[serde(default)]
     damping: Option<super::damping::AcousticDamping>,
+    /// The fluid's velocity divergences the damping projects.
     #[serde(skip)]
-    damping_scratch: super::damping::Scratch,
+    divergence: Vec<f64>,
     dx: f64,
     /// Fluid particles at the start (the drain check's reference).
     n_fluid0: usize,

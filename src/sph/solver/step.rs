@@ -133,15 +133,13 @@ impl Solver {
     pub(super) fn damp_acoustics(&mut self, from_pairs: bool) {
         let Some(d) = &self.damping else { return };
         let t1 = std::time::Instant::now();
-        let (p, vol, s) = (&self.parts, &self.vol, &mut self.damping_scratch);
+        let (p, vol, div) = (&self.parts, &self.vol, &mut self.divergence);
         if from_pairs {
-            crate::sph::acoustic::divergence(p, vol, &self.pairs, &mut s.div);
+            crate::sph::acoustic::divergence(p, vol, &self.pairs, div);
         } else {
-            crate::sph::damping::divergence(&self.model, p, vol, &self.grid, &mut s.div);
+            crate::sph::damping::divergence(&self.model, p, vol, &self.grid, div);
         }
-        let div = std::mem::take(&mut s.div);
-        d.add(p, vol, &div, s, &mut self.rates);
-        self.damping_scratch.div = div;
+        d.add(p, vol, div, &mut self.rates);
         self.work.time_pass2 += t1.elapsed().as_secs_f64();
     }
 
